@@ -1,0 +1,26 @@
+"""hydrobearing: hydrodynamic journal bearings.
+
+Layers (each imports only those above it; the physics core never imports the ML layers):
+
+- core: ``errors``, ``_checks``, ``geometry``, ``fluid``, ``grid``, ``film``, ``assembly``, ``cavitation``,
+  ``pressure``, ``loads``, ``equilibrium``, ``coefficients``, ``stability``, ``case``
+- presentation: ``plots``, ``export``
+- data: ``datasets`` (designs, parallel runner, Parquet store)
+- learning: ``surrogates`` (PyTorch network, polynomial chaos), ``tracking`` (MLflow)
+- ``uq`` (Monte Carlo, Sobol), ``cli``
+
+Frames, signs and formulas: CONVENTIONS.md (summarised in the README).
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+__all__ = ["__version__", "run_case"]
+
+
+def run_case(case):  # noqa: ANN001, ANN201 - thin lazy re-export, documented in hydrobearing.case
+    """Run a case (a dict or a TOML path) and return its JSON-ready result dict (see ``hydrobearing.case``)."""
+    from .case import run_case as _run_case
+
+    return _run_case(case)
