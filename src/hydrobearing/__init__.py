@@ -19,7 +19,7 @@ __version__ = "0.1.0"
 __all__ = ["__version__", "run_case"]
 
 
-def run_case(case):  # noqa: ANN001, ANN201 - thin lazy re-export, documented in hydrobearing.case
+def run_case(case):
     """Run a case (a dict or a TOML path) and return its JSON-ready result dict (see ``hydrobearing.case``)."""
     from .case import run_case as _run_case
 

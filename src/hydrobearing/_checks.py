@@ -51,9 +51,7 @@ def check_range(
     if not (lo_ok and hi_ok):
         left, right = _BRACKETS[closed]
         suffix = f" {unit}" if unit else ""
-        raise InvalidParameterError(
-            f"{name} must be in {left}{_fmt(low)}, {_fmt(high)}{right}{suffix}; got {value!r}"
-        )
+        raise InvalidParameterError(f"{name} must be in {left}{_fmt(low)}, {_fmt(high)}{right}{suffix}; got {value!r}")
     return v
 
 

@@ -15,11 +15,12 @@ from .errors import HydrobearingError
 
 # Modules that define ``register(subparsers)``; missing optional layers are skipped.
 _COMMAND_MODULES = (
-    "hydrobearing.commands",
+    "hydrobearing.commands.solve",
+    "hydrobearing.commands.studies",
+    "hydrobearing.commands.demo",
     "hydrobearing.datasets.cli",
     "hydrobearing.surrogates.cli",
     "hydrobearing.uq.cli",
-    "hydrobearing.pipeline",
 )
 
 

@@ -1,0 +1,208 @@
+"""The discrete Reynolds operator: 5-point stencil, periodic in θ, prescribed pressures at the ends and grooves.
+
+The equation (CONVENTIONS.md) ∂θ(C1 ∂θp) + ∂z(C2 ∂zp) = ∂θC0 is written with k1 = −C1 > 0, k2 = −C2 > 0 as
+
+    −[k1_{j+½}(p_{j+1} − p_j) − k1_{j−½}(p_j − p_{j−1})]/Δθ² − [k2_{i+½}(p_{i+1} − p_i) − k2_{i−½}(p_i − p_{i−1})]/Δz²
+        = (C0_{j+½} − C0_{j−½})/Δθ,
+
+with k1, k2 and C0 evaluated from the surfaces at the faces (half-points), which keeps second order and makes
+the scheme a conservative finite volume: the face fluxes telescope, so the discrete flow balances exactly.
+The matrix is symmetric with a positive diagonal and non-positive off-diagonals (an M-matrix), which the
+Reynolds cavitation solve relies on. Rows exist only for the unknown nodes (not on an end plane, not in a
+groove); couplings to prescribed nodes go to the right-hand side. Assembly is vectorized COO → CSC.
+
+The squeeze term is linear in the rotor velocity, so the right-hand side is kept as parts:
+b(v) = b_couette + b_fixed + v_x b_x + v_y b_y, and a velocity perturbation needs no new factorization.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from .errors import ContactError
+from .film import couette_coefficient, film_coefficients
+from .fluid import Fluid
+from .geometry.bearing import Bearing
+from .geometry.grooves import groove_pressure
+from .geometry.rotor import RotorPosition, rotor_surface
+from .grid import Grid
+from .options import ModelOptions
+
+
+@dataclass(frozen=True, eq=False)
+class FilmOperator:
+    """The assembled linear system for one rotor position (arrays read-only).
+
+    matrix : CSC, (n_free, n_free) — the operator on the unknown nodes
+    free : (n_theta * n_z,) int — unknown index of each node, −1 where the pressure is prescribed
+    fixed_pressure : (n_theta, n_z) Pa — prescribed pressures (end planes, grooves), 0 at unknown nodes
+    rhs_couette, rhs_fixed, rhs_squeeze_x, rhs_squeeze_y : (n_free,) — right-hand-side parts; the squeeze parts
+        are per unit velocity (s/m · Pa-equation units)
+    film_thickness : (n_theta, n_z) m at the nodes; stator_surface, rotor_surface likewise
+    """
+
+    grid: Grid
+    matrix: sp.csc_matrix
+    free: np.ndarray
+    fixed_pressure: np.ndarray
+    rhs_couette: np.ndarray
+    rhs_fixed: np.ndarray
+    rhs_squeeze_x: np.ndarray
+    rhs_squeeze_y: np.ndarray
+    film_thickness: np.ndarray
+    stator_surface: np.ndarray
+    rotor_surface: np.ndarray
+
+    @property
+    def n_free(self) -> int:
+        return self.matrix.shape[0]
+
+    def rhs(self, velocity: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+        """Right-hand side for a rotor-centre velocity (ẋ, ẏ), m/s."""
+        vx, vy = velocity
+        b = self.rhs_couette + self.rhs_fixed
+        if vx:
+            b = b + vx * self.rhs_squeeze_x
+        if vy:
+            b = b + vy * self.rhs_squeeze_y
+        return b
+
+    def residual(self, pressure: np.ndarray, velocity: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+        """A p − b on the unknowns for a full pressure field (n_theta, n_z) (prescribed values ignored)."""
+        p_free = np.asarray(pressure).ravel()[self.free >= 0]
+        return self.matrix @ p_free - self.rhs(velocity)
+
+    def expand(self, p_free: np.ndarray) -> np.ndarray:
+        """Full (n_theta, n_z) field from unknown values and the prescribed ones."""
+        full = self.fixed_pressure.ravel().copy()
+        mask = self.free >= 0
+        full[mask] = p_free
+        return full.reshape(self.grid.shape)
+
+
+def surfaces(
+    bearing: Bearing, position: RotorPosition, theta: np.ndarray, z: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Stator and rotor surfaces R_o, R_θ (m) on the outer product of ``theta`` and ``z``."""
+    t, zz = np.meshgrid(theta, z, indexing="ij")
+    r_o = bearing.profile.surface(t, zz)
+    r_i = rotor_surface(t, zz, position, bearing.rotor_radius, bearing.length)
+    return r_o, r_i
+
+
+def _check_film(h: np.ndarray, theta: np.ndarray, z: np.ndarray, where: str) -> None:
+    if not np.all(np.isfinite(h)) or h.min() <= 0.0:
+        k = int(np.nanargmin(np.where(np.isfinite(h), h, -np.inf)))
+        j, i = np.unravel_index(k, h.shape)
+        raise ContactError(
+            f"film thickness must be > 0 everywhere (the rotor touches the stator); got "
+            f"{h.flat[k]:.4g} m at theta = {np.degrees(theta[j]):.1f} deg, z = {z[i]:.4g} m ({where})"
+        )
+
+
+def assemble(
+    bearing: Bearing,
+    position: RotorPosition,
+    fluid: Fluid,
+    grid: Grid,
+    speed: float,
+    options: ModelOptions = ModelOptions(),
+) -> FilmOperator:
+    """Assemble the Reynolds operator for the rotor at ``position`` spinning at ``speed`` ω (rad/s).
+
+    Raises :class:`~hydrobearing.errors.ContactError` where the film thickness is ≤ 0 at a node or a face.
+    """
+    n_t, n_z = grid.shape
+    theta, z = grid.theta, grid.z
+    surface_speed = speed * bearing.rotor_radius
+
+    r_o, r_i = surfaces(bearing, position, theta, z)
+    h = r_o - r_i
+    _check_film(h, theta, z, "node")
+
+    # θ-faces (j+½, i) and z-faces (j, i+½); the surfaces are analytic, so they are evaluated there directly.
+    ro_t, ri_t = surfaces(bearing, position, grid.theta_half, z)
+    _check_film(ro_t - ri_t, grid.theta_half, z, "face")
+    ro_z, ri_z = surfaces(bearing, position, theta, grid.z_half)
+    _check_film(ro_z - ri_z, theta, grid.z_half, "face")
+
+    c1, _ = film_coefficients(ro_t, ri_t, fluid.viscosity, options.film)
+    _, c2 = film_coefficients(ro_z, ri_z, fluid.viscosity, options.film)
+    c0 = couette_coefficient(ro_t, ri_t, surface_speed, options.film)
+    gt = -c1 / grid.dtheta**2  # (n_t, n_z): conductance between (j, i) and (j+1, i)
+    gz = -c2 / grid.dz**2  # (n_t, n_z-1): between (j, i) and (j, i+1)
+
+    # Which nodes are unknown: not on an end plane, not inside a groove.
+    fixed = np.zeros((n_t, n_z))
+    fixed[:, 0] = options.p_in
+    fixed[:, -1] = options.p_out
+    is_fixed = np.zeros((n_t, n_z), bool)
+    is_fixed[:, [0, -1]] = True
+    if bearing.grooves:
+        g_mask, g_value = groove_pressure(bearing.grooves, theta)
+        is_fixed[g_mask, 1:-1] = True
+        fixed[g_mask, 1:-1] = g_value[g_mask, None]
+    free = np.full(n_t * n_z, -1, dtype=np.int64)
+    unknown = ~is_fixed.ravel()
+    n_free = int(unknown.sum())
+    free[unknown] = np.arange(n_free)
+
+    idx = np.arange(n_t * n_z).reshape(n_t, n_z)
+    jj, ii = np.meshgrid(np.arange(n_t), np.arange(n_z), indexing="ij")
+    rows_node = idx[~is_fixed]
+    j_r, i_r = jj[~is_fixed], ii[~is_fixed]
+    g_e = gt[j_r, i_r]
+    g_w = gt[(j_r - 1) % n_t, i_r]
+    g_n = gz[j_r, i_r]  # i_r <= n_z-2 on unknown rows
+    g_s = gz[j_r, i_r - 1]
+    nb_e = idx[(j_r + 1) % n_t, i_r]
+    nb_w = idx[(j_r - 1) % n_t, i_r]
+    nb_n = idx[j_r, i_r + 1]
+    nb_s = idx[j_r, i_r - 1]
+
+    row = free[rows_node]
+    diag = g_e + g_w + g_n + g_s
+    nbrs = np.concatenate([nb_e, nb_w, nb_n, nb_s])
+    vals = -np.concatenate([g_e, g_w, g_n, g_s])
+    rows4 = np.tile(row, 4)
+    col = free[nbrs]
+    to_matrix = col >= 0
+    matrix = sp.coo_matrix(
+        (
+            np.concatenate([diag, vals[to_matrix]]),
+            (np.concatenate([row, rows4[to_matrix]]), np.concatenate([row, col[to_matrix]])),
+        ),
+        shape=(n_free, n_free),
+    ).tocsc()
+    # Couplings to prescribed nodes move to the right-hand side: b -= a_ij p_j.
+    rhs_fixed = -np.bincount(
+        rows4[~to_matrix], weights=vals[~to_matrix] * fixed.ravel()[nbrs[~to_matrix]], minlength=n_free
+    )
+
+    def face_difference(face_values: np.ndarray) -> np.ndarray:
+        return (face_values[j_r, i_r] - face_values[(j_r - 1) % n_t, i_r]) / grid.dtheta
+
+    rhs_couette = face_difference(c0)
+    # Squeeze (CONVENTIONS.md): C0 += r_i (ẋ sin θ − ẏ cos θ) at the θ-faces.
+    st = np.sin(grid.theta_half)[:, None]
+    ct = np.cos(grid.theta_half)[:, None]
+    rhs_sx = face_difference(ri_t * st)
+    rhs_sy = face_difference(-ri_t * ct)
+
+    arrays = dict(
+        free=free,
+        fixed_pressure=fixed,
+        rhs_couette=rhs_couette,
+        rhs_fixed=rhs_fixed,
+        rhs_squeeze_x=rhs_sx,
+        rhs_squeeze_y=rhs_sy,
+        film_thickness=h,
+        stator_surface=r_o,
+        rotor_surface=r_i,
+    )
+    for a in arrays.values():
+        a.setflags(write=False)
+    return FilmOperator(grid=grid, matrix=matrix, **arrays)

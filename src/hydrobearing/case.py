@@ -1,0 +1,262 @@
+"""Cases: a TOML file or a dict → validated :class:`Case` → :func:`run_case` → a JSON-ready dict.
+
+Tables and keys (SI units; angles in degrees where the key says ``_deg``)::
+
+    [bearing]    geometry = "cylindrical" | "elliptical" | "worn", stator_radius, clearance, length,
+                 preload, wear_depth, wear_angle_deg, grooves = [{angle_deg, width_deg, pressure}, ...]
+                 (a non-zero wear_depth adds wear to any geometry)
+    [fluid]      viscosity, density
+    [operation]  speed (rad/s), and either position = [x, y] (m) or load (N) + load_angle_deg (default −90,
+                 downward); optional tilt = [dx/dz, dy/dz] (misalignment)
+    [grid]       n_theta, n_z
+    [model]      film, cavitation, p_in, p_out, p_cav, coefficients, tolerance, max_iterations
+
+Unknown tables or keys and out-of-range values are refused before any solve.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ._checks import check_finite, check_keys, check_positive
+from .coefficients import DynamicCoefficients, dynamic_coefficients
+from .equilibrium import EquilibriumResult, find_equilibrium
+from .errors import InvalidParameterError
+from .fluid import Fluid
+from .geometry import Bearing, Groove, RotorPosition, make_profile
+from .grid import Grid
+from .loads import FilmLoads, film_loads
+from .options import ModelOptions
+from .pressure import PressureSolution, solve_pressure
+from .stability import GRAVITY, kxx_minus_kxy, lund_stability
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+#: Default grid (θ × z), from the grid study in the README: the coarsest at which ε, φ and every
+#: coefficient are within 1 % of a grid four times finer on the paper's cases.
+DEFAULT_N_THETA = 96
+DEFAULT_N_Z = 24
+
+_KEYS = {
+    "bearing": {
+        "geometry",
+        "stator_radius",
+        "clearance",
+        "length",
+        "preload",
+        "wear_depth",
+        "wear_angle_deg",
+        "grooves",
+    },
+    "fluid": {"viscosity", "density"},
+    "operation": {"speed", "position", "load", "load_angle_deg", "tilt"},
+    "grid": {"n_theta", "n_z"},
+    "model": {"film", "cavitation", "p_in", "p_out", "p_cav", "coefficients", "tolerance", "max_iterations"},
+    "name": None,
+    "description": None,
+}
+_GROOVE_KEYS = {"angle_deg", "width_deg", "pressure"}
+
+
+@dataclass(frozen=True)
+class Case:
+    """A validated case. Exactly one of ``position`` and ``load`` is set."""
+
+    bearing: Bearing
+    fluid: Fluid
+    grid: Grid
+    options: ModelOptions
+    speed: float
+    position: RotorPosition | None = None
+    load: float | None = None
+    load_angle: float = -math.pi / 2
+    tilt: tuple[float, float] = (0.0, 0.0)
+    name: str = ""
+
+
+def _table(data: Mapping[str, Any], name: str, required: bool = True) -> dict:
+    if name not in data:
+        if required:
+            raise InvalidParameterError(f"case must have a [{name}] table")
+        return {}
+    t = data[name]
+    if not isinstance(t, Mapping):
+        raise InvalidParameterError(f"[{name}] must be a table; got {type(t).__name__}")
+    check_keys(f"[{name}]", t, _KEYS[name])
+    return dict(t)
+
+
+def _require(table: dict, where: str, key: str) -> Any:
+    if key not in table:
+        raise InvalidParameterError(f"[{where}] {key} is required")
+    return table[key]
+
+
+def _pair(value: Any, name: str) -> tuple[float, float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise InvalidParameterError(f"{name} must be a pair [x, y]; got {value!r}")
+    return check_finite(f"{name}[0]", value[0]), check_finite(f"{name}[1]", value[1])
+
+
+def load_case(source: str | Path | Mapping[str, Any]) -> Case:
+    """Parse and validate a case from a TOML path or a dict (see the module docstring)."""
+    if isinstance(source, Mapping):
+        data = dict(source)
+    else:
+        path = Path(source)
+        if not path.is_file():
+            raise InvalidParameterError(f"case file must exist; got {str(path)!r}")
+        with path.open("rb") as fh:
+            try:
+                data = tomllib.load(fh)
+            except tomllib.TOMLDecodeError as exc:
+                raise InvalidParameterError(f"case file {str(path)!r} is not valid TOML: {exc}") from None
+    check_keys("case", data, _KEYS)
+    b = _table(data, "bearing")
+    radius = check_positive("stator_radius", _require(b, "bearing", "stator_radius"), unit="m")
+    clearance = check_positive("clearance", _require(b, "bearing", "clearance"), unit="m")
+    profile = make_profile(
+        b.get("geometry", "cylindrical"),
+        radius,
+        clearance,
+        preload=b.get("preload", 0.0),
+        wear_depth=b.get("wear_depth", 0.0),
+        wear_angle=math.radians(check_finite("wear_angle_deg", b.get("wear_angle_deg", 0.0))),
+    )
+    grooves = []
+    for k, g in enumerate(b.get("grooves", [])):
+        if not isinstance(g, Mapping):
+            raise InvalidParameterError(f"grooves[{k}] must be a table {{angle_deg, width_deg, pressure}}")
+        check_keys(f"grooves[{k}]", g, _GROOVE_KEYS)
+        grooves.append(
+            Groove(
+                math.radians(check_finite(f"grooves[{k}].angle_deg", _require(g, "grooves", "angle_deg"))),
+                math.radians(check_finite(f"grooves[{k}].width_deg", _require(g, "grooves", "width_deg"))),
+                g.get("pressure", 0.0),
+            )
+        )
+    bearing = Bearing(profile, _require(b, "bearing", "length"), tuple(grooves))
+
+    f = _table(data, "fluid")
+    fluid = Fluid(_require(f, "fluid", "viscosity"), f.get("density", 870.0))
+    gtab = _table(data, "grid", required=False)
+    grid = Grid(gtab.get("n_theta", DEFAULT_N_THETA), gtab.get("n_z", DEFAULT_N_Z), bearing.length)
+    options = ModelOptions(**_table(data, "model", required=False))
+    if options.p_in < options.p_cav or options.p_out < options.p_cav:
+        raise InvalidParameterError(
+            f"p_in and p_out must be >= p_cav ({options.p_cav:g} Pa); got {options.p_in:g}, {options.p_out:g}"
+        )
+
+    op = _table(data, "operation")
+    speed = check_positive("speed", _require(op, "operation", "speed"), unit="rad/s")
+    tilt = _pair(op.get("tilt", [0.0, 0.0]), "tilt")
+    has_pos, has_load = "position" in op, "load" in op
+    if has_pos == has_load:
+        raise InvalidParameterError("[operation] must give exactly one of position = [x, y] and load")
+    position = load = None
+    if has_pos:
+        x, y = _pair(op["position"], "position")
+        position = RotorPosition(x, y, *tilt)
+    else:
+        load = check_positive("load", op["load"], unit="N")
+    load_angle = math.radians(check_finite("load_angle_deg", op.get("load_angle_deg", -90.0)))
+    return Case(bearing, fluid, grid, options, speed, position, load, load_angle, tilt, str(data.get("name", "")))
+
+
+@dataclass(frozen=True, eq=False)
+class CaseResult:
+    """Everything a case produced. ``to_dict`` gives the stable JSON names."""
+
+    case: Case
+    solution: PressureSolution
+    loads: FilmLoads
+    equilibrium: EquilibriumResult | None = None
+    coefficients: DynamicCoefficients | None = None
+
+    @property
+    def pressure(self) -> np.ndarray:
+        return self.solution.pressure
+
+    @property
+    def theta(self) -> np.ndarray:
+        return self.solution.grid.theta
+
+    @property
+    def z(self) -> np.ndarray:
+        return self.solution.grid.z
+
+    def to_dict(self) -> dict:
+        case, bearing = self.case, self.case.bearing
+        pos = self.solution.position
+        e = math.hypot(pos.x, pos.y)
+        d: dict[str, Any] = {"name": case.name}
+        d["position"] = [pos.x, pos.y]
+        d["eccentricity_ratio"] = e / bearing.clearance
+        d.update(self.loads.to_dict())
+        d["cavitation_iterations"] = self.solution.iterations
+        d["pressure_solves"] = 1
+        d["factorizations"] = self.solution.factorizations
+        d["converged"] = bool(self.solution.converged)
+        d["message"] = self.solution.message
+        if self.equilibrium is not None:
+            eq, kc = self.equilibrium, self.coefficients
+            w, speed, c = case.load, case.speed, bearing.clearance
+            d.update(eq.to_dict())
+            d["load"] = w
+            d["sommerfeld"] = (
+                case.fluid.viscosity * speed * bearing.length * bearing.stator_radius**3 / (math.pi * w * c**2)
+            )
+            k_bar, c_bar = kc.dimensionless(w, c, speed)
+            d["stiffness"] = kc.stiffness.tolist()
+            d["damping"] = kc.damping.tolist()
+            d["stiffness_dimensionless"] = k_bar.tolist()
+            d["damping_dimensionless"] = c_bar.tolist()
+            d["coefficients_method"] = kc.method
+            stab = lund_stability(kc.stiffness, kc.damping, speed)
+            m_crit = float(stab["critical_mass"])
+            whirl = float(stab["whirl_ratio"])
+            d["whirl_ratio"] = None if math.isnan(whirl) else whirl
+            d["critical_mass"] = None if math.isinf(m_crit) else m_crit
+            d["rotor_mass_per_bearing"] = w / GRAVITY
+            d["stable"] = bool(w / GRAVITY < m_crit)
+            d["kxx_minus_kxy"] = float(kxx_minus_kxy(kc.stiffness))
+            d["pressure_solves"] = eq.pressure_solves + kc.pressure_solves
+            d["factorizations"] = eq.factorizations + kc.factorizations
+            d["linear_solves"] = eq.linear_solves + kc.linear_solves
+        return d
+
+
+def solve_case(source: str | Path | Mapping[str, Any] | Case) -> CaseResult:
+    """Solve a case: the pressure at a given position, or the equilibrium under a load with K and C."""
+    case = source if isinstance(source, Case) else load_case(source)
+    if case.position is not None:
+        sol = solve_pressure(case.bearing, case.position, case.fluid, case.grid, case.speed, case.options)
+        return CaseResult(case, sol, film_loads(sol))
+    initial = None
+    eq = find_equilibrium(
+        case.bearing,
+        case.fluid,
+        case.grid,
+        case.speed,
+        case.load,
+        case.load_angle,
+        case.options,
+        initial=initial,
+    )
+    kc = dynamic_coefficients(eq.solution, case.options.coefficients)
+    return CaseResult(case, eq.solution, film_loads(eq.solution), eq, kc)
+
+
+def run_case(source: str | Path | Mapping[str, Any] | Case) -> dict:
+    """Solve a case and return its JSON-ready result dict (names documented in the README)."""
+    return solve_case(source).to_dict()

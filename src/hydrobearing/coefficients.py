@@ -1,0 +1,111 @@
+"""Dynamic coefficients K and C of the film about a position (CONVENTIONS.md, "Forces and coefficients").
+
+f = f0 − K Δq − C Δq̇, so K_ij = −∂f_i/∂q_j and C_ij = −∂f_i/∂q̇_j. Two methods:
+
+``"perturbation"``
+    The linearized Reynolds equation (:mod:`hydrobearing.linearization`): four triangular solves against the
+    factor of the base solution — no new factorization.
+``"least-squares"``
+    The seed paper's harmonic perturbation: x = x0 + a sin(ω_p t) (then y), ``samples`` instants over one
+    period, each a full nonlinear pressure solve with the position and the squeeze velocity of that instant;
+    [Δf] is fitted to [Δq, Δq̇] with the Moore–Penrose pseudo-inverse. Over a full period of uniform samples
+    the quadratic terms (sin², sin·cos, cos²) are orthogonal to sin and cos, so the fit error is O(a²)
+    relative; the Reynolds model has no fluid inertia, so the coefficients do not depend on ω_p.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._checks import check_choice, check_int, check_range
+from .linearization import force_sensitivity
+from .loads import film_force
+from .options import COEFFICIENT_METHODS
+from .pressure import PressureSolution, solve_pressure
+
+#: Least-squares defaults: amplitude 1 % of the clearance and 16 samples per period agree with the
+#: perturbation method to < 0.05 % on the paper's cases (tests/test_coefficients.py).
+DEFAULT_AMPLITUDE = 0.01
+DEFAULT_SAMPLES = 16
+
+
+@dataclass(frozen=True, eq=False)
+class DynamicCoefficients:
+    """Stiffness K (2×2, N/m) and damping C (2×2, N·s/m), with K̄ = K F / W and C̄ = C F ω / W.
+
+    Index order [[xx, xy], [yx, yy]]. pressure_solves, factorizations, linear_solves count the work.
+    """
+
+    stiffness: np.ndarray
+    damping: np.ndarray
+    method: str
+    pressure_solves: int
+    factorizations: int
+    linear_solves: int
+
+    def dimensionless(self, load: float, clearance: float, speed: float) -> tuple[np.ndarray, np.ndarray]:
+        """(K̄, C̄) for a load W (N), clearance F (m) and speed ω (rad/s)."""
+        return self.stiffness * clearance / load, self.damping * clearance * speed / load
+
+
+def dynamic_coefficients(
+    solution: PressureSolution,
+    method: str = "perturbation",
+    *,
+    amplitude: float = DEFAULT_AMPLITUDE,
+    samples: int = DEFAULT_SAMPLES,
+) -> DynamicCoefficients:
+    """K and C about the state of ``solution`` (normally an equilibrium).
+
+    ``amplitude`` (fraction of the clearance) and ``samples`` (per period) apply to ``"least-squares"``.
+    """
+    check_choice("method", method, COEFFICIENT_METHODS)
+    if method == "perturbation":
+        sens = force_sensitivity(solution, velocity=True)
+        return DynamicCoefficients(-sens.position, -sens.velocity, method, 0, 0, sens.solves)
+    amplitude = check_range("amplitude", amplitude, 0.0, 0.2, closed="right")
+    samples = check_int("samples", samples, 4)
+    return _least_squares(solution, amplitude * solution.bearing.clearance, samples)
+
+
+def _least_squares(solution: PressureSolution, amplitude: float, samples: int) -> DynamicCoefficients:
+    f0 = film_force(solution)
+    omega_p = solution.speed
+    t = 2 * math.pi * np.arange(samples) / (samples * omega_p)
+    dq = amplitude * np.sin(omega_p * t)
+    dv = amplitude * omega_p * np.cos(omega_p * t)
+    design = np.column_stack([dq, dv])
+    pinv = np.linalg.pinv(design)
+    stiffness, damping = np.empty((2, 2)), np.empty((2, 2))
+    counts = {"pressure": 0, "factorizations": 0, "linear": 0}
+    for k in range(2):
+        forces = np.empty((samples, 2))
+        for n in range(samples):
+            shift = np.zeros(2)
+            shift[k] = dq[n]
+            vel = [0.0, 0.0]
+            vel[k] = dv[n]
+            start = None if solution.options.cavitation == "gumbel" else ~solution.active
+            s = solve_pressure(
+                solution.bearing,
+                solution.position.moved(*shift),
+                solution.fluid,
+                solution.grid,
+                solution.speed,
+                solution.options,
+                velocity=tuple(vel),
+                initial_cavitated=start,
+            )
+            counts["pressure"] += 1
+            counts["factorizations"] += s.factorizations
+            counts["linear"] += s.solves
+            forces[n] = film_force(s) - f0
+        fit = pinv @ forces  # rows: [∂f/∂q_k, ∂f/∂q̇_k]; columns fx, fy
+        stiffness[:, k] = -fit[0]
+        damping[:, k] = -fit[1]
+    return DynamicCoefficients(
+        stiffness, damping, "least-squares", counts["pressure"], counts["factorizations"], counts["linear"]
+    )

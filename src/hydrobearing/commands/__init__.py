@@ -1,0 +1,1 @@
+"""Command-line sub-commands of the solver layers (one module per command group)."""

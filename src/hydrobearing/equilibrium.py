@@ -1,0 +1,275 @@
+"""The static equilibrium: the rotor position at which the film force balances the load.
+
+Newton's method on F(q) = f(q) + W = 0 (W the load vector on the rotor), with the film stiffness
+−∂f/∂q from the linearized Reynolds equation (:mod:`hydrobearing.linearization`) as the Jacobian: one
+factorization and two triangular solves per iteration, no blind finite differences of the nonlinear
+problem. Steps are limited to a trust radius and backtracked until the rotor stays strictly inside the
+film (h_min above a floor) and |F| decreases. The start is a closed-form estimate for a plain bearing
+(short- and long-bearing load capacities combined), capped to the gap of the actual bore along its
+direction, so elliptical, worn and grooved bores start inside their own film.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ._checks import check_finite, check_int, check_positive, check_range
+from .assembly import surfaces
+from .errors import ContactError, LoadCapacityError
+from .fluid import Fluid
+from .geometry.bearing import Bearing
+from .geometry.rotor import RotorPosition
+from .grid import Grid
+from .linearization import force_sensitivity
+from .loads import film_force
+from .options import ModelOptions
+from .pressure import PressureSolution, solve_pressure
+
+#: Smallest film allowed during the iteration, as a fraction of the clearance. Below it the pressure peak
+#: is narrower than any practical grid resolves; a load that needs a thinner film is refused.
+MIN_FILM_FRACTION = 2e-3
+#: Largest Newton step, as a fraction of the clearance (a trust radius).
+MAX_STEP_FRACTION = 0.25
+MAX_BACKTRACKS = 12
+
+
+@dataclass(frozen=True, eq=False)
+class EquilibriumResult:
+    """Equilibrium position and the solution there.
+
+    position : (2,) rotor centre (x, y), m; solution : the pressure solution at it (its factor is reused for
+    the dynamic coefficients); residual : |f + W| / W; iterations : Newton iterations; pressure_solves,
+    factorizations, linear_solves : work counts; converged, message : outcome.
+    """
+
+    position: np.ndarray
+    solution: PressureSolution
+    load: np.ndarray  # (2,) load vector on the rotor, N
+    converged: bool
+    residual: float
+    iterations: int
+    pressure_solves: int
+    factorizations: int
+    linear_solves: int
+    message: str
+    history: tuple[float, ...] = field(default=())
+
+    @property
+    def eccentricity(self) -> float:
+        return float(np.hypot(*self.position))
+
+    @property
+    def eccentricity_ratio(self) -> float:
+        return self.eccentricity / self.solution.bearing.clearance
+
+    @property
+    def attitude_angle(self) -> float:
+        """Angle from the load line to the line of centres, positive in the direction of rotation, rad."""
+        load_dir = self.load / np.linalg.norm(self.load)
+        x, y = self.position
+        # Rotation from the load direction to the centre direction (CCW positive = direction of rotation).
+        return math.atan2(load_dir[0] * y - load_dir[1] * x, load_dir[0] * x + load_dir[1] * y)
+
+    def to_dict(self) -> dict:
+        return {
+            "position": [float(v) for v in self.position],
+            "eccentricity_ratio": self.eccentricity_ratio,
+            "attitude_angle_deg": math.degrees(self.attitude_angle),
+            "converged": bool(self.converged),
+            "residual": float(self.residual),
+            "iterations": int(self.iterations),
+            "pressure_solves": int(self.pressure_solves),
+            "factorizations": int(self.factorizations),
+            "linear_solves": int(self.linear_solves),
+            "message": self.message,
+        }
+
+
+def load_vector(load: float, load_angle: float = -math.pi / 2) -> np.ndarray:
+    """Load on the rotor, (2,) N, of magnitude ``load`` (N) at ``load_angle`` (rad, CCW from +x; −π/2 = down)."""
+    return load * np.array([math.cos(load_angle), math.sin(load_angle)])
+
+
+def _film_at(bearing: Bearing, grid: Grid, position: RotorPosition) -> float:
+    r_o, r_i = surfaces(bearing, position, grid.theta, grid.z)
+    return float(np.min(r_o - r_i))
+
+
+def _max_eccentricity_along(bearing: Bearing, grid: Grid, direction: np.ndarray) -> float:
+    """Largest centre offset (m) along ``direction`` with a positive film everywhere (geometry only)."""
+    floor = MIN_FILM_FRACTION * bearing.clearance
+    hi = bearing.clearance + 2.0 * bearing.clearance  # worn bores let the rotor past the clearance circle
+    lo = 0.0
+
+    def ok(e: float) -> bool:
+        return _film_at(bearing, grid, RotorPosition(*(e * direction))) > floor
+
+    if ok(hi):
+        return hi
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
+    return lo
+
+
+def initial_guess(bearing: Bearing, fluid: Fluid, grid: Grid, speed: float, load: np.ndarray) -> RotorPosition:
+    """Plain-bearing estimate of the equilibrium, capped inside the actual bore.
+
+    The load capacity is taken as the harmonic combination 1/W = 1/W_short + 1/W_long of the Ocvirk and the
+    half-Sommerfeld long-bearing capacities (each exact in its limit), solved for ε; the attitude angle is the
+    short-bearing one. Only a start: Newton corrects it.
+    """
+    radius, c, length = bearing.rotor_radius, bearing.clearance, bearing.length
+    mu, w = fluid.viscosity, float(np.linalg.norm(load))
+
+    def capacity(eps: float) -> float:
+        short = (
+            mu
+            * speed
+            * radius
+            * length**3
+            * eps
+            / (4 * c**2 * (1 - eps**2) ** 2)
+            * math.sqrt(math.pi**2 * (1 - eps**2) + 16 * eps**2)
+        )
+        k = mu * speed * radius**3 * length / c**2
+        radial = 12 * k * eps**2 / ((2 + eps**2) * (1 - eps**2))
+        tangential = 6 * math.pi * k * eps / ((2 + eps**2) * math.sqrt(1 - eps**2))
+        long = math.hypot(radial, tangential)
+        return 1.0 / (1.0 / short + 1.0 / long)
+
+    eps_max = 0.95
+    eps = eps_max if capacity(eps_max) < w else brentq(lambda e: capacity(e) - w, 1e-9, eps_max)
+    phi = math.atan2(math.pi * math.sqrt(1 - eps**2), 4 * eps)
+    load_dir = load / w
+    # Rotate the load direction by φ in the direction of rotation (CCW).
+    direction = np.array(
+        [
+            math.cos(phi) * load_dir[0] - math.sin(phi) * load_dir[1],
+            math.sin(phi) * load_dir[0] + math.cos(phi) * load_dir[1],
+        ]
+    )
+    e_cap = 0.8 * _max_eccentricity_along(bearing, grid, direction)
+    e = min(eps * c, e_cap)
+    return RotorPosition(*(e * direction))
+
+
+def find_equilibrium(
+    bearing: Bearing,
+    fluid: Fluid,
+    grid: Grid,
+    speed: float,
+    load: float,
+    load_angle: float = -math.pi / 2,
+    options: ModelOptions = ModelOptions(),
+    *,
+    initial: RotorPosition | None = None,
+    tolerance: float = 1e-10,
+    max_iterations: int = 50,
+) -> EquilibriumResult:
+    """Rotor position where the film force balances ``load`` (N) acting at ``load_angle`` (rad) on the rotor.
+
+    Parameters
+    ----------
+    speed : rotor speed ω, rad/s (> 0)
+    tolerance : target residual |f + W| / W
+    initial : starting position (default: :func:`initial_guess`)
+
+    Raises
+    ------
+    LoadCapacityError
+        when the film cannot carry the load: the iteration reaches the smallest film allowed
+        (``MIN_FILM_FRACTION`` of the clearance) with the film force still short of the load.
+    """
+    speed = check_positive("speed", speed, unit="rad/s")
+    w = check_positive("load", load, unit="N")
+    load_angle = check_finite("load_angle", load_angle)
+    tolerance = check_range("tolerance", tolerance, 0.0, 1e-2, closed="neither")
+    max_iterations = check_int("max_iterations", max_iterations, 1)
+    load_vec = load_vector(w, load_angle)
+    c = bearing.clearance
+    floor = MIN_FILM_FRACTION * c
+    q = initial or initial_guess(bearing, fluid, grid, speed, load_vec)
+
+    counts = {"pressure": 0, "factorizations": 0, "linear": 0}
+
+    def solve(position: RotorPosition, previous: PressureSolution | None) -> PressureSolution:
+        start = None if previous is None or options.cavitation == "gumbel" else ~previous.active
+        s = solve_pressure(bearing, position, fluid, grid, speed, options, initial_cavitated=start)
+        counts["pressure"] += 1
+        counts["factorizations"] += s.factorizations
+        counts["linear"] += s.solves
+        return s
+
+    sol = solve(q, None)
+    residual_vec = film_force(sol) + load_vec
+    residual = float(np.linalg.norm(residual_vec) / w)
+    history = [residual]
+    smallest_film = float(sol.film_thickness.min())
+    message = ""
+    converged = residual <= tolerance
+    iteration = 0
+    while not converged and iteration < max_iterations:
+        iteration += 1
+        sens = force_sensitivity(sol, velocity=False)
+        counts["linear"] += sens.solves
+        stiffness = -sens.position
+        try:
+            step = np.linalg.solve(stiffness, residual_vec)
+        except np.linalg.LinAlgError:
+            step = residual_vec / max(np.abs(np.diag(stiffness)).max(), 1e-300)
+        length = float(np.linalg.norm(step))
+        if length > MAX_STEP_FRACTION * c:
+            step *= MAX_STEP_FRACTION * c / length
+        current_film = float(sol.film_thickness.min())
+        if current_film < 2 * floor and _film_at(bearing, grid, sol.position.moved(*step)) <= floor:
+            raise LoadCapacityError(
+                f"load must be one the film can carry at speed {speed:g} rad/s; got {w:g} N: the smallest "
+                f"film reached was {smallest_film:.4g} m ({smallest_film / c:.3g} of the clearance) with the "
+                f"film force still {residual:.3g} W short of the load"
+            )
+        accepted = False
+        for _ in range(MAX_BACKTRACKS):
+            trial = sol.position.moved(*step)
+            if _film_at(bearing, grid, trial) <= floor:
+                step *= 0.5
+                continue
+            try:
+                trial_sol = solve(trial, sol)
+            except ContactError:
+                step *= 0.5
+                continue
+            trial_vec = film_force(trial_sol) + load_vec
+            trial_res = float(np.linalg.norm(trial_vec) / w)
+            if trial_res < residual or not trial_sol.converged:
+                sol, residual_vec, residual = trial_sol, trial_vec, trial_res
+                accepted = True
+                break
+            step *= 0.5
+        smallest_film = min(smallest_film, float(sol.film_thickness.min()))
+        history.append(residual)
+        if not accepted:
+            message = f"line search failed at residual {residual:.3g}"
+            break
+        converged = residual <= tolerance
+    if converged:
+        message = f"converged in {iteration} Newton iterations"
+    elif not message:
+        message = f"not converged after {max_iterations} iterations (residual {residual:.3g})"
+    return EquilibriumResult(
+        position=np.array([sol.position.x, sol.position.y]),
+        solution=sol,
+        load=load_vec,
+        converged=bool(converged),
+        residual=residual,
+        iterations=iteration,
+        pressure_solves=counts["pressure"],
+        factorizations=counts["factorizations"],
+        linear_solves=counts["linear"],
+        message=message,
+        history=tuple(history),
+    )

@@ -1,0 +1,64 @@
+"""The rotor surface R_θ(θ, z) from the rotor centre (CONVENTIONS.md, "Surfaces").
+
+A :class:`RotorPosition` holds the centre (x, y) at mid-length and an optional tilt (the centre's slope along z,
+for misalignment): the centre at height z is (x + tilt_x (z − L/2), y + tilt_y (z − L/2)).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._checks import check_finite
+
+
+@dataclass(frozen=True)
+class RotorPosition:
+    """Rotor centre at mid-length, m, and its slopes dx/dz, dy/dz (dimensionless, misalignment)."""
+
+    x: float
+    y: float
+    tilt_x: float = 0.0
+    tilt_y: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("x", "y", "tilt_x", "tilt_y"):
+            object.__setattr__(self, name, check_finite(f"position.{name}", getattr(self, name)))
+
+    @property
+    def eccentricity(self) -> float:
+        """Distance of the mid-length centre from the stator centre, m."""
+        return math.hypot(self.x, self.y)
+
+    @property
+    def angle(self) -> float:
+        """Angle α_r = atan2(y, x) of the line of centres, rad."""
+        return math.atan2(self.y, self.x)
+
+    def moved(self, dx: float = 0.0, dy: float = 0.0) -> RotorPosition:
+        """A new position displaced by (dx, dy), m (the original is unchanged)."""
+        return RotorPosition(self.x + dx, self.y + dy, self.tilt_x, self.tilt_y)
+
+    def centre(self, z: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray]:
+        """Rotor centre (x_c(z), y_c(z)), m, at axial positions ``z`` (m) for a bearing of ``length`` (m)."""
+        dz = np.asarray(z, float) - 0.5 * length
+        return self.x + self.tilt_x * dz, self.y + self.tilt_y * dz
+
+
+def rotor_surface(
+    theta: np.ndarray, z: np.ndarray, position: RotorPosition, rotor_radius: float, length: float
+) -> np.ndarray:
+    """Rotor surface radius R_θ(θ, z), m, along the ray at angle θ from the stator centre.
+
+    Branch-free form R_θ = e cos(θ − α_r) + √(R_i² − e² sin²(θ − α_r)), written with the centre
+    components: e cos(θ − α_r) = x_c cos θ + y_c sin θ and e sin(θ − α_r) = y_c cos θ − x_c sin θ.
+    Valid while e < R_i (always true inside a film).
+    """
+    theta = np.asarray(theta, float)
+    xc, yc = position.centre(z, length)
+    c, s = np.cos(theta), np.sin(theta)
+    along = xc * c + yc * s
+    across = yc * c - xc * s
+    return along + np.sqrt(rotor_radius**2 - across**2)
