@@ -1,0 +1,230 @@
+"""Evaluators: map a batch of input samples to the study's outputs, by a surrogate or by the solver.
+
+Both return an :class:`Evaluation` with the same columns (``spec.OUTPUTS`` that the evaluator provides,
+dimensional SI), so nothing above cares which one ran. The surrogate evaluator refuses samples outside
+its training box unless told otherwise (then they are flagged); the solver evaluator records a failed
+sample (no equilibrium, contact, no convergence) with its reason and never stops the study.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+import pandas as pd
+
+from ..errors import InvalidParameterError
+from .sampling import full_inputs
+from .spec import COEFFICIENTS, OUTPUTS, UQSpec
+
+
+class Predictor(Protocol):
+    """What ``hydrobearing.surrogates.load`` returns."""
+
+    input_names: Sequence[str]
+    output_names: Sequence[str]
+    bounds: Mapping[str, tuple[float, float]]
+
+    def predict(self, inputs: Any) -> pd.DataFrame: ...
+
+
+@dataclass(frozen=True, eq=False)
+class Evaluation:
+    """Outputs of one batch.
+
+    outputs : DataFrame, shape (n, k), the available ``OUTPUTS`` columns, SI (NaN where failed)
+    inputs : DataFrame, shape (n, m), every input the evaluator used (uncertain and fixed)
+    outside : ndarray of bool, shape (n,), sample outside the surrogate's training box
+    failed : ndarray of bool, shape (n,), sample has no result
+    reasons : tuple of str, one per sample ("" when ok)
+    wall_time : float, s
+    """
+
+    outputs: pd.DataFrame
+    inputs: pd.DataFrame
+    outside: np.ndarray
+    failed: np.ndarray
+    reasons: tuple[str, ...]
+    wall_time: float
+    evaluator: str
+
+    @property
+    def n_failed(self) -> int:
+        return int(np.count_nonzero(self.failed))
+
+    @property
+    def n_outside(self) -> int:
+        return int(np.count_nonzero(self.outside))
+
+
+def outside_box_counts(inputs: pd.DataFrame, bounds: Mapping[str, tuple[float, float]]) -> dict[str, int]:
+    """Per input, the number of samples outside ``bounds[name] = (low, high)`` (ends included)."""
+    counts = {}
+    for name, (low, high) in bounds.items():
+        if name in inputs.columns:
+            v = inputs[name].to_numpy(dtype=float)
+            counts[name] = int(np.count_nonzero((v < low) | (v > high)))
+    return counts
+
+
+def outside_box_mask(inputs: pd.DataFrame, bounds: Mapping[str, tuple[float, float]]) -> np.ndarray:
+    mask = np.zeros(len(inputs), dtype=bool)
+    for name, (low, high) in bounds.items():
+        if name in inputs.columns:
+            v = inputs[name].to_numpy(dtype=float)
+            mask |= (v < low) | (v > high)
+    return mask
+
+
+@dataclass(frozen=True, eq=False)
+class SurrogateEvaluator:
+    """Evaluate samples with a surrogate predictor; inputs not uncertain come from the base case.
+
+    ``allow_outside``: False refuses a batch with any sample outside the training box (an
+    :class:`InvalidParameterError` with the count), True evaluates and flags them.
+    ``batch_size`` bounds the memory of one ``predict`` call.
+    """
+
+    predictor: Predictor
+    spec: UQSpec
+    allow_outside: bool = False
+    batch_size: int = 262144
+    name: str = "surrogate"
+
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        return tuple(self.predictor.input_names)
+
+    def __call__(self, samples: pd.DataFrame) -> Evaluation:
+        t0 = time.perf_counter()
+        inputs = full_inputs(self.spec, samples, self.input_names)
+        bounds = dict(self.predictor.bounds)
+        outside = outside_box_mask(inputs, bounds)
+        n_out = int(np.count_nonzero(outside))
+        if n_out and not self.allow_outside:
+            counts = {k: v for k, v in outside_box_counts(inputs, bounds).items() if v}
+            detail = ", ".join(
+                f"{k}: {v} (box [{bounds[k][0]:g}, {bounds[k][1]:g}])" for k, v in counts.items()
+            )
+            raise InvalidParameterError(
+                f"{n_out} of {len(inputs)} samples lie outside the surrogate's training box ({detail}); "
+                "narrow the distributions (e.g. truncnormal inside the box), train on a wider dataset, "
+                "or set evaluator.allow_outside = true to evaluate them flagged"
+            )
+        parts = []
+        for start in range(0, len(inputs), self.batch_size):
+            parts.append(self.predictor.predict(inputs.iloc[start : start + self.batch_size]))
+        pred = pd.concat(parts, ignore_index=True) if len(parts) > 1 else parts[0].reset_index(drop=True)
+        if "outside_training_box" in pred.columns:
+            outside = outside | pred["outside_training_box"].to_numpy(dtype=bool)
+        cols = [c for c in OUTPUTS if c in pred.columns]
+        missing = [c for c in ("eccentricity_ratio", *COEFFICIENTS) if c not in cols]
+        if missing:
+            raise InvalidParameterError(f"the surrogate does not predict {', '.join(missing)}")
+        outputs = pred[cols].astype(float).reset_index(drop=True)
+        failed = ~np.isfinite(outputs.to_numpy()).all(axis=1)
+        reasons = tuple("non-finite prediction" if f else "" for f in failed)
+        return Evaluation(
+            outputs=outputs,
+            inputs=inputs.reset_index(drop=True),
+            outside=outside,
+            failed=failed,
+            reasons=reasons,
+            wall_time=time.perf_counter() - t0,
+            evaluator=self.name,
+        )
+
+
+def _chunks(n: int, n_chunks: int) -> list[range]:
+    size = max(1, -(-n // n_chunks))
+    return [range(i, min(i + size, n)) for i in range(0, n, size)]
+
+
+@dataclass(frozen=True, eq=False)
+class SolverEvaluator:
+    """Evaluate samples with the solver on the spec's base case.
+
+    Each chunk of samples goes through the datasets layer's worker function
+    (:func:`hydrobearing.datasets.evaluate.evaluate_chunk` with ``solve_sample``), so a UQ solve is the
+    same computation, with the same failure records, as a dataset sample.
+
+    ``workers``: local process pool size (1: in this process; None: the number of cores).
+    ``scheduler``: a Dask distributed scheduler address; takes precedence over ``workers``.
+    """
+
+    spec: UQSpec
+    workers: int | None = None
+    scheduler: str | None = None
+    name: str = "solver"
+
+    def __call__(self, samples: pd.DataFrame) -> Evaluation:
+        from ..datasets.evaluate import evaluate_chunk, solve_sample
+
+        t0 = time.perf_counter()
+        samples = samples.reset_index(drop=True)
+        n = len(samples)
+        workers = 1 if self.scheduler is None and n < 2 else (self.workers or os.cpu_count() or 1)
+        # A few chunks per worker balance the load without paying a task per sample.
+        chunks = _chunks(n, 4 * workers if (workers > 1 or self.scheduler) else 1)
+        base = dict(self.spec.case)
+        tasks = [
+            (
+                solve_sample,
+                base,
+                k,
+                list(r),
+                {c: samples[c].to_numpy()[r.start : r.stop].tolist() for c in samples.columns},
+                False,
+            )
+            for k, r in enumerate(chunks)
+        ]
+        results = self._map(evaluate_chunk, tasks, workers)
+        rows = [row for res in sorted(results, key=lambda r: r.index) for row in res.rows]
+        frame = pd.DataFrame(rows)
+        failed = (frame["status"] != "ok").to_numpy()
+        reasons = tuple("" if ok else str(r) for ok, r in zip(~failed, frame["reason"], strict=True))
+        cols = [c for c in OUTPUTS if c in frame.columns]
+        outputs = frame[cols].astype(float)
+        outputs.loc[failed, :] = np.nan
+        return Evaluation(
+            outputs=outputs.reset_index(drop=True),
+            inputs=samples.copy(),
+            outside=np.zeros(n, dtype=bool),
+            failed=failed,
+            reasons=reasons,
+            wall_time=time.perf_counter() - t0,
+            evaluator=self.name,
+        )
+
+    def _map(self, fn: Callable[..., Any], tasks: list[tuple], workers: int) -> list[Any]:
+        if self.scheduler is not None:
+            from dask.distributed import Client
+
+            with Client(self.scheduler) as client:
+                futures = [client.submit(fn, *t, pure=False) for t in tasks]
+                return client.gather(futures)
+        if workers == 1 or len(tasks) < 2:
+            return [fn(*t) for t in tasks]
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            return list(pool.map(fn, *zip(*tasks, strict=True)))
+
+
+def make_evaluator(spec: UQSpec, *, allow_outside: bool | None = None, predictor: Predictor | None = None):
+    """The evaluator the spec asks for (the surrogate is loaded with ``hydrobearing.surrogates.load``).
+
+    ``allow_outside`` overrides ``spec.evaluator.allow_outside``; ``predictor`` skips loading the model.
+    """
+    ev = spec.evaluator
+    if ev.kind == "solver":
+        return SolverEvaluator(spec, workers=ev.workers, scheduler=ev.scheduler)
+    if predictor is None:
+        from .. import surrogates
+
+        predictor = surrogates.load(ev.model)
+    allow = ev.allow_outside if allow_outside is None else allow_outside
+    return SurrogateEvaluator(predictor, spec, allow_outside=allow, name=f"surrogate {ev.model}")

@@ -1,0 +1,491 @@
+"""UQ study specification: TOML -> frozen dataclasses, every key and value checked before any work.
+
+A study names a base case, the uncertain parameters with their distributions, an optional correlation
+of their normal scores (Gaussian copula), the sampling, the evaluator (a surrogate or the solver), the
+thresholds whose probabilities are wanted, and optional Sobol and ROSS-export sections::
+
+    name = "paper-comparison"
+    n_samples = 100000
+    sampling = "sobol"          # random | lhs | sobol
+    seed = 1
+    rotor_mass_per_bearing = 10.0   # kg; default: load / g per sample
+
+    [case]                      # inline base case, or  case = "path/to/case.toml"
+    operation = { speed = 261.8, load = 100.0 }
+
+    [parameters.clearance]
+    distribution = "truncnormal"    # normal | truncnormal | uniform | lognormal
+    mean = 9e-5
+    std = 2e-6
+    lower = 8.5e-5
+    upper = 9.5e-5
+
+    [correlation]               # correlation of the normal scores
+    parameters = ["load", "viscosity"]
+    matrix = [[1.0, 0.3], [0.3, 1.0]]
+
+    [evaluator]
+    kind = "surrogate"          # surrogate | solver
+    model = "models:/hydrobearing-pce@best"
+    allow_outside = false
+
+    [thresholds]
+    min_film_limit = 5e-6       # m
+
+    [sobol]
+    n_base = 4096
+
+    [export]
+    speeds = [100.0, 200.0, 300.0]
+    n_samples = 64
+
+    [tracking]
+    enabled = true
+    experiment = "uq"
+
+Lognormal parameters are given by the mean and standard deviation of the variable itself (not of its
+logarithm), which is what a tolerance sheet states.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._checks import check_choice, check_int, check_keys, check_positive, check_range
+from ..errors import InvalidParameterError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+#: The uncertain inputs a study may vary, with the base-case key each overrides and its valid range.
+PARAMETERS: dict[str, dict[str, Any]] = {
+    "speed": {"path": ("operation", "speed"), "range": (0.0, math.inf, "neither"), "unit": "rad/s"},
+    "load": {"path": ("operation", "load"), "range": (0.0, math.inf, "neither"), "unit": "N"},
+    "preload": {"path": ("bearing", "preload"), "range": (0.0, 1.0, "left"), "unit": ""},
+    "wear_depth": {"path": ("bearing", "wear_depth"), "range": (0.0, math.inf, "left"), "unit": "m"},
+    "wear_angle_deg": {
+        "path": ("bearing", "wear_angle_deg"),
+        "range": (-180.0, 180.0, "both"),
+        "unit": "deg",
+    },
+    "viscosity": {"path": ("fluid", "viscosity"), "range": (0.0, math.inf, "neither"), "unit": "Pa·s"},
+    "clearance": {"path": ("bearing", "clearance"), "range": (0.0, math.inf, "neither"), "unit": "m"},
+}
+
+DISTRIBUTIONS = ("normal", "truncnormal", "uniform", "lognormal")
+_DIST_KEYS = {
+    "normal": ("mean", "std"),
+    "truncnormal": ("mean", "std", "lower", "upper"),
+    "uniform": ("lower", "upper"),
+    "lognormal": ("mean", "std"),
+}
+SAMPLINGS = ("random", "lhs", "sobol")
+EVALUATORS = ("surrogate", "solver")
+
+#: Outputs every evaluator returns (dimensional, SI); ``min_film`` when the evaluator provides it.
+COEFFICIENTS = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
+OUTPUTS = ("eccentricity_ratio", "attitude_angle_deg", *COEFFICIENTS, "min_film")
+
+
+@dataclass(frozen=True)
+class UncertainParameter:
+    """One uncertain input and its marginal distribution (SI units, degrees for ``wear_angle_deg``).
+
+    ``mean``/``std`` are the variable's own moments (for ``lognormal`` too); ``lower``/``upper`` bound
+    ``uniform`` and ``truncnormal``.
+    """
+
+    name: str
+    distribution: str
+    mean: float | None = None
+    std: float | None = None
+    lower: float | None = None
+    upper: float | None = None
+
+    def __post_init__(self) -> None:
+        check_choice("parameter name", self.name, PARAMETERS)
+        check_choice(f"parameters.{self.name}.distribution", self.distribution, DISTRIBUTIONS)
+        need = _DIST_KEYS[self.distribution]
+        for key in ("mean", "std", "lower", "upper"):
+            value = getattr(self, key)
+            if key in need and value is None:
+                raise InvalidParameterError(
+                    f"parameters.{self.name}: a {self.distribution} distribution needs {', '.join(need)}; "
+                    f"{key} is missing"
+                )
+            if key not in need and value is not None:
+                raise InvalidParameterError(
+                    f"parameters.{self.name}: a {self.distribution} distribution takes only "
+                    f"{', '.join(need)}; got {key}"
+                )
+        low, high, closed = PARAMETERS[self.name]["range"]
+        unit = PARAMETERS[self.name]["unit"]
+        where = f"parameters.{self.name}"
+        if self.std is not None:
+            check_positive(f"{where}.std", self.std, unit=unit)
+        if self.mean is not None:
+            check_range(f"{where}.mean", self.mean, low, high, unit=unit, closed=closed)
+        if self.lower is not None:
+            # A bound may sit on an open end (uniform on (0, 1e-4] is fine: the end has zero probability).
+            check_range(f"{where}.lower", self.lower, low, high, unit=unit, closed="both")
+            check_range(f"{where}.upper", self.upper, low, high, unit=unit, closed="both")
+            if not self.lower < self.upper:
+                raise InvalidParameterError(
+                    f"{where}.lower must be < upper; got lower={self.lower!r}, upper={self.upper!r}"
+                )
+        if self.distribution == "truncnormal" and not self.lower <= self.mean <= self.upper:
+            raise InvalidParameterError(
+                f"{where}.mean must be in [lower, upper] = [{self.lower:g}, {self.upper:g}]; "
+                f"got {self.mean!r}"
+            )
+        if self.distribution == "lognormal" and low < 0.0:
+            raise InvalidParameterError(f"{where}: a lognormal distribution needs a positive quantity")
+
+    def chaospy(self) -> Any:
+        """The marginal as a chaospy distribution."""
+        import chaospy
+
+        if self.distribution == "normal":
+            return chaospy.Normal(self.mean, self.std)
+        if self.distribution == "truncnormal":
+            return chaospy.TruncNormal(self.lower, self.upper, self.mean, self.std)
+        if self.distribution == "uniform":
+            return chaospy.Uniform(self.lower, self.upper)
+        # Lognormal from the variable's own mean m and std s: sigma² = ln(1 + (s/m)²), mu = ln m − sigma²/2.
+        sigma2 = math.log1p((self.std / self.mean) ** 2)
+        return chaospy.LogNormal(math.log(self.mean) - 0.5 * sigma2, math.sqrt(sigma2))
+
+
+@dataclass(frozen=True, eq=False)
+class Correlation:
+    """Correlation matrix of the normal scores of ``parameters`` (Gaussian copula, Nataf model)."""
+
+    parameters: tuple[str, ...]
+    matrix: np.ndarray
+
+    def __post_init__(self) -> None:
+        if len(set(self.parameters)) != len(self.parameters) or len(self.parameters) < 2:
+            raise InvalidParameterError(
+                "correlation.parameters must name at least two distinct parameters; "
+                f"got {list(self.parameters)}"
+            )
+        m = np.array(self.matrix, dtype=float)
+        n = len(self.parameters)
+        if m.shape != (n, n):
+            raise InvalidParameterError(
+                f"correlation.matrix must be {n} x {n} (one row per parameter); got shape {m.shape}"
+            )
+        if not np.all(np.isfinite(m)) or not np.allclose(m, m.T, atol=1e-12):
+            raise InvalidParameterError("correlation.matrix must be finite and symmetric")
+        if not np.allclose(np.diag(m), 1.0, atol=1e-12) or np.any(np.abs(m) > 1.0):
+            raise InvalidParameterError("correlation.matrix must have a unit diagonal and entries in [-1, 1]")
+        if np.linalg.eigvalsh(m).min() <= 1e-10:
+            raise InvalidParameterError("correlation.matrix must be positive definite")
+        m.setflags(write=False)
+        object.__setattr__(self, "matrix", m)
+        object.__setattr__(self, "parameters", tuple(self.parameters))
+
+
+@dataclass(frozen=True)
+class EvaluatorSpec:
+    """How samples are evaluated: a surrogate ``model`` (URI or path), or the ``solver``.
+
+    ``allow_outside``: evaluate samples outside the surrogate's training box (flagged) instead of
+    refusing the study. ``workers``/``scheduler``: the solver's local pool size / Dask scheduler address.
+    """
+
+    kind: str
+    model: str | None = None
+    allow_outside: bool = False
+    workers: int | None = None
+    scheduler: str | None = None
+
+    def __post_init__(self) -> None:
+        check_choice("evaluator.kind", self.kind, EVALUATORS)
+        if self.kind == "surrogate":
+            if not self.model:
+                raise InvalidParameterError("evaluator.model is required for a surrogate evaluator")
+            if self.workers is not None or self.scheduler is not None:
+                raise InvalidParameterError("evaluator.workers/scheduler apply to the solver evaluator only")
+        else:
+            if self.model is not None:
+                raise InvalidParameterError("evaluator.model applies to the surrogate evaluator only")
+            if self.workers is not None:
+                check_int("evaluator.workers", self.workers, 1)
+            if self.workers is not None and self.scheduler is not None:
+                raise InvalidParameterError("give evaluator.workers or evaluator.scheduler, not both")
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    """Limits whose exceedance probabilities are estimated.
+
+    ``min_film_limit`` (m): probability that the minimum film is below it (needs ``min_film`` outputs).
+    The probabilities of ``kxx − kxy < 0`` and of whirl instability at the running speed are always
+    estimated when the coefficients are available.
+    """
+
+    min_film_limit: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.min_film_limit is not None:
+            check_positive("thresholds.min_film_limit", self.min_film_limit, unit="m")
+
+
+@dataclass(frozen=True)
+class SobolSpec:
+    """Saltelli Monte Carlo Sobol indices: ``n_base`` base samples (a power of two), ``n_base (d + 2)``
+    evaluations; ``n_bootstrap`` resamples for their confidence intervals."""
+
+    enabled: bool = True
+    n_base: int = 4096
+    n_bootstrap: int = 200
+
+    def __post_init__(self) -> None:
+        check_int("sobol.n_base", self.n_base, 16)
+        if self.n_base & (self.n_base - 1):
+            raise InvalidParameterError(f"sobol.n_base must be a power of two; got {self.n_base}")
+        check_int("sobol.n_bootstrap", self.n_bootstrap, 0)
+
+
+@dataclass(frozen=True, eq=False)
+class ExportSpec:
+    """ROSS ``ST_BearingElement`` export: the first ``n_samples`` samples re-evaluated at each speed."""
+
+    speeds: np.ndarray
+    n_samples: int = 64
+    format: str = "json"
+
+    def __post_init__(self) -> None:
+        speeds = np.array(self.speeds, dtype=float).ravel()
+        if speeds.size == 0:
+            raise InvalidParameterError("export.speeds must list at least one speed (rad/s)")
+        for s in speeds:
+            check_positive("export.speeds[]", s, unit="rad/s")
+        if np.any(np.diff(speeds) <= 0):
+            raise InvalidParameterError("export.speeds must be strictly increasing")
+        check_int("export.n_samples", self.n_samples, 1)
+        check_choice("export.format", self.format, ("json", "npz"))
+        speeds.setflags(write=False)
+        object.__setattr__(self, "speeds", speeds)
+
+
+@dataclass(frozen=True)
+class TrackingSpec:
+    """MLflow: ``uri`` None uses the project's default (local SQLite store / MLFLOW_TRACKING_URI)."""
+
+    enabled: bool = True
+    uri: str | None = None
+    experiment: str = "hydrobearing-uq"
+
+
+@dataclass(frozen=True, eq=False)
+class UQSpec:
+    """A complete UQ study. Build it with :func:`load_spec` (TOML) or :func:`spec_from_dict`."""
+
+    name: str
+    case: Mapping[str, Any]
+    parameters: tuple[UncertainParameter, ...]
+    evaluator: EvaluatorSpec
+    n_samples: int = 10000
+    sampling: str = "sobol"
+    seed: int = 0
+    correlation: Correlation | None = None
+    thresholds: Thresholds = field(default_factory=Thresholds)
+    rotor_mass_per_bearing: float | None = None
+    confidence: float = 0.95
+    outputs: tuple[str, ...] | None = None
+    sobol: SobolSpec | None = None
+    export: ExportSpec | None = None
+    tracking: TrackingSpec = field(default_factory=TrackingSpec)
+    source: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not self.parameters:
+            raise InvalidParameterError("a UQ study needs at least one entry under [parameters]")
+        names = [p.name for p in self.parameters]
+        if len(set(names)) != len(names):
+            raise InvalidParameterError(f"parameters must be distinct; got {names}")
+        check_int("n_samples", self.n_samples, 2)
+        check_choice("sampling", self.sampling, SAMPLINGS)
+        if self.sampling == "sobol" and self.n_samples & (self.n_samples - 1):
+            # A Sobol' sequence keeps its balance properties only for powers of two.
+            raise InvalidParameterError(
+                f"n_samples must be a power of two with sampling = 'sobol'; got {self.n_samples}"
+            )
+        check_int("seed", self.seed, 0)
+        check_range("confidence", self.confidence, 0.0, 1.0, closed="neither")
+        if self.rotor_mass_per_bearing is not None:
+            check_positive("rotor_mass_per_bearing", self.rotor_mass_per_bearing, unit="kg")
+        if self.correlation is not None:
+            for p in self.correlation.parameters:
+                if p not in names:
+                    raise InvalidParameterError(
+                        f"correlation.parameters names {p!r}, which is not under [parameters]"
+                    )
+            if self.sobol is not None and self.sobol.enabled:
+                raise InvalidParameterError(
+                    "Sobol indices assume independent inputs; "
+                    "remove [correlation] or set sobol.enabled = false"
+                )
+        if self.outputs is not None:
+            for o in self.outputs:
+                check_choice("outputs[]", o, OUTPUTS)
+        if self.export is not None and self.export.n_samples > self.n_samples:
+            raise InvalidParameterError(
+                f"export.n_samples must be <= n_samples = {self.n_samples}; got {self.export.n_samples}"
+            )
+        object.__setattr__(self, "parameters", tuple(self.parameters))
+
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        return tuple(p.name for p in self.parameters)
+
+    def base_value(self, name: str) -> float | None:
+        """The base case's value of input ``name`` (None when the case does not set it)."""
+        node: Any = self.case
+        for key in PARAMETERS[name]["path"]:
+            if not isinstance(node, Mapping) or key not in node:
+                return None
+            node = node[key]
+        return float(node)
+
+
+_TOP_KEYS = (
+    "name",
+    "case",
+    "n_samples",
+    "sampling",
+    "seed",
+    "parameters",
+    "correlation",
+    "evaluator",
+    "thresholds",
+    "rotor_mass_per_bearing",
+    "confidence",
+    "outputs",
+    "sobol",
+    "export",
+    "tracking",
+)
+
+
+def _table(data: Mapping[str, Any], key: str) -> Mapping[str, Any]:
+    value = data.get(key, {})
+    if not isinstance(value, Mapping):
+        raise InvalidParameterError(f"[{key}] must be a table; got {type(value).__name__}")
+    return value
+
+
+def spec_from_dict(data: Mapping[str, Any], base_dir: str | Path | None = None) -> UQSpec:
+    """Build a :class:`UQSpec` from a parsed TOML mapping; relative ``case`` paths resolve in ``base_dir``.
+
+    Raises
+    ------
+    InvalidParameterError
+        On an unknown key, a missing key, or a value out of its range.
+    """
+    check_keys("the UQ spec", data, _TOP_KEYS)
+    for required in ("case", "parameters", "evaluator"):
+        if required not in data:
+            raise InvalidParameterError(f"the UQ spec needs a [{required}] entry")
+    case = data["case"]
+    if isinstance(case, str):
+        path = Path(case)
+        if not path.is_absolute() and base_dir is not None:
+            path = Path(base_dir) / path
+        if not path.is_file():
+            raise InvalidParameterError(f"case file {str(path)!r} does not exist")
+        with path.open("rb") as fh:
+            case = tomllib.load(fh)
+    elif not isinstance(case, Mapping):
+        raise InvalidParameterError("case must be a table (inline case) or a path to a case TOML file")
+
+    params = []
+    for name, table in _table(data, "parameters").items():
+        check_choice("parameter name", name, PARAMETERS)
+        if not isinstance(table, Mapping):
+            raise InvalidParameterError(f"[parameters.{name}] must be a table")
+        check_keys(f"[parameters.{name}]", table, ("distribution", "mean", "std", "lower", "upper"))
+        if "distribution" not in table:
+            raise InvalidParameterError(f"parameters.{name}.distribution is required")
+        params.append(UncertainParameter(name=name, **dict(table)))
+
+    correlation = None
+    if "correlation" in data:
+        corr = _table(data, "correlation")
+        check_keys("[correlation]", corr, ("parameters", "matrix"))
+        if "parameters" not in corr or "matrix" not in corr:
+            raise InvalidParameterError("[correlation] needs parameters and matrix")
+        correlation = Correlation(parameters=tuple(corr["parameters"]), matrix=np.asarray(corr["matrix"]))
+
+    ev = _table(data, "evaluator")
+    check_keys("[evaluator]", ev, ("kind", "model", "allow_outside", "workers", "scheduler"))
+    if "kind" not in ev:
+        raise InvalidParameterError("evaluator.kind is required ('surrogate' or 'solver')")
+    evaluator = EvaluatorSpec(**dict(ev))
+
+    th = _table(data, "thresholds")
+    check_keys("[thresholds]", th, ("min_film_limit",))
+    thresholds = Thresholds(**dict(th))
+
+    sobol = None
+    if "sobol" in data:
+        sb = _table(data, "sobol")
+        check_keys("[sobol]", sb, ("enabled", "n_base", "n_bootstrap"))
+        sobol = SobolSpec(**dict(sb))
+
+    export = None
+    if "export" in data:
+        ex = _table(data, "export")
+        check_keys("[export]", ex, ("speeds", "n_samples", "format"))
+        if "speeds" not in ex:
+            raise InvalidParameterError("export.speeds is required (rad/s)")
+        export = ExportSpec(**dict(ex))
+
+    tr = _table(data, "tracking")
+    check_keys("[tracking]", tr, ("enabled", "uri", "experiment"))
+    tracking = TrackingSpec(**dict(tr))
+
+    outputs = data.get("outputs")
+    kwargs = {
+        k: data[k]
+        for k in ("n_samples", "sampling", "seed", "rotor_mass_per_bearing", "confidence")
+        if k in data
+    }
+    return UQSpec(
+        name=str(data.get("name", "uq")),
+        case=case,
+        parameters=tuple(params),
+        evaluator=evaluator,
+        correlation=correlation,
+        thresholds=thresholds,
+        outputs=None if outputs is None else tuple(outputs),
+        sobol=sobol,
+        export=export,
+        tracking=tracking,
+        source=dict(data),
+        **kwargs,
+    )
+
+
+def load_spec(path: str | Path) -> UQSpec:
+    """Read a UQ spec TOML file (see the module docstring for its keys)."""
+    path = Path(path)
+    if not path.is_file():
+        raise InvalidParameterError(f"UQ spec {str(path)!r} does not exist")
+    try:
+        with path.open("rb") as fh:
+            data = tomllib.load(fh)
+    except tomllib.TOMLDecodeError as exc:
+        raise InvalidParameterError(f"UQ spec {str(path)!r} is not valid TOML: {exc}") from None
+    return spec_from_dict(data, base_dir=path.parent)
