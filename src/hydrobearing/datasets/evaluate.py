@@ -1,0 +1,330 @@
+"""One sample, one chunk: the work a dataset worker does.
+
+Everything here is a module-level function over plain data, so it pickles by reference into a local
+process pool or onto Dask workers. An *evaluator* is any such function
+``evaluator(case: dict, keep_pressure: bool) -> (result: dict, field: dict | None)`` whose result dict
+follows the JSON contract of :func:`hydrobearing.case.run_case` and whose field, when asked for, holds
+``pressure`` (n_theta, n_z) Pa, ``theta`` (n_theta,) rad and ``z`` (n_z,) m; :func:`solve_sample` is the
+one the datasets use.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+import socket
+import sys
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import HydrobearingError
+from .spec import INPUT_PATHS
+
+Evaluator = Callable[[dict, bool], tuple[dict, "dict[str, np.ndarray] | None"]]
+
+#: Flat scalar outputs, in column order (names from the JSON contract; matrices flattened row-wise).
+OUTPUT_COLUMNS: tuple[str, ...] = (
+    "x",
+    "y",
+    "eccentricity_ratio",
+    "attitude_angle_deg",
+    "sommerfeld",
+    "fx",
+    "fy",
+    "kxx",
+    "kxy",
+    "kyx",
+    "kyy",
+    "cxx",
+    "cxy",
+    "cyx",
+    "cyy",
+    "kxx_bar",
+    "kxy_bar",
+    "kyx_bar",
+    "kyy_bar",
+    "cxx_bar",
+    "cxy_bar",
+    "cyx_bar",
+    "cyy_bar",
+    "min_film",
+    "max_pressure",
+    "friction_torque",
+    "power_loss",
+    "side_flow",
+    "whirl_ratio",
+    "critical_mass",
+    "kxx_minus_kxy",
+    "iterations",
+    "pressure_solves",
+    "factorizations",
+    "residual",
+)
+#: Output columns that are counts (stored as nullable int64).
+COUNT_COLUMNS = ("iterations", "pressure_solves", "factorizations")
+OUTPUT_UNITS = {
+    "x": "m",
+    "y": "m",
+    "eccentricity_ratio": "",
+    "attitude_angle_deg": "deg",
+    "sommerfeld": "",
+    "fx": "N",
+    "fy": "N",
+    **{f"k{ij}": "N/m" for ij in ("xx", "xy", "yx", "yy")},
+    **{f"c{ij}": "N·s/m" for ij in ("xx", "xy", "yx", "yy")},
+    **{f"{kc}{ij}_bar": "" for kc in "kc" for ij in ("xx", "xy", "yx", "yy")},
+    "min_film": "m",
+    "max_pressure": "Pa",
+    "friction_torque": "N·m",
+    "power_loss": "W",
+    "side_flow": "m³/s",
+    "whirl_ratio": "",
+    "critical_mass": "kg",
+    "kxx_minus_kxy": "N/m",
+    "iterations": "",
+    "pressure_solves": "",
+    "factorizations": "",
+    "residual": "",
+}
+STATUS_OK = "ok"
+STATUS_FAILED = "failed"
+_IJ = ("xx", "xy", "yx", "yy")
+_PAIRS = {"position": ("x", "y"), "force": ("fx", "fy")}
+_MATRICES = {
+    "stiffness": "k{}",
+    "damping": "c{}",
+    "stiffness_dimensionless": "k{}_bar",
+    "damping_dimensionless": "c{}_bar",
+}
+
+
+def case_for_sample(base: Mapping[str, Any], inputs: Mapping[str, float]) -> dict:
+    """The base case with a sample's inputs put in place (see :data:`~.spec.INPUT_PATHS`).
+
+    Parameters
+    ----------
+    base : mapping
+        Case tables (``bearing``, ``fluid``, ``operation``, ...); not modified.
+    inputs : mapping
+        Input name -> value (SI, angles in deg).
+
+    Returns
+    -------
+    dict
+        A new case dict for :func:`hydrobearing.case.run_case`.
+    """
+    case = copy.deepcopy(dict(base))
+    for name, value in inputs.items():
+        table, key = INPUT_PATHS[name]
+        case.setdefault(table, {})[key] = float(value)
+    return case
+
+
+def flatten_result(result: Mapping[str, Any]) -> dict[str, float | int | None]:
+    """Map a ``run_case`` result dict onto :data:`OUTPUT_COLUMNS`.
+
+    Vectors and 2 × 2 matrices are flattened (``stiffness[0][1]`` -> ``kxy``); a missing value or None
+    (e.g. ``whirl_ratio`` of a bearing with no whirl) becomes NaN, counts become int (or None).
+    """
+    flat: dict[str, float | int | None] = {}
+    for key, names in _PAIRS.items():
+        vec = result.get(key)
+        for k, name in enumerate(names):
+            flat[name] = _as_float(vec[k] if vec is not None else None)
+    for key, pattern in _MATRICES.items():
+        mat = result.get(key)
+        for k, ij in enumerate(_IJ):
+            flat[pattern.format(ij)] = _as_float(mat[k // 2][k % 2] if mat is not None else None)
+    for name in OUTPUT_COLUMNS:
+        if name in flat:
+            continue
+        value = result.get(name)
+        if name in COUNT_COLUMNS:
+            flat[name] = None if value is None else int(value)
+        else:
+            flat[name] = _as_float(value)
+    return {name: flat[name] for name in OUTPUT_COLUMNS}
+
+
+def _as_float(value: Any) -> float:
+    return math.nan if value is None else float(value)
+
+
+def solve_sample(case: dict, keep_pressure: bool) -> tuple[dict, dict[str, np.ndarray] | None]:
+    """The datasets' evaluator: equilibrium, stiffness and damping of one case.
+
+    Parameters
+    ----------
+    case : dict
+        A case with a ``load`` (see :func:`hydrobearing.case.run_case`).
+    keep_pressure : bool
+        Also return the pressure field at equilibrium.
+
+    Returns
+    -------
+    result : dict
+        The JSON contract of :func:`hydrobearing.case.run_case`.
+    field : dict or None
+        ``pressure`` ndarray (n_theta, n_z) Pa, ``theta`` (n_theta,) rad, ``z`` (n_z,) m.
+    """
+    from ..case import run_case, solve_case
+
+    if keep_pressure:
+        solved = solve_case(case)
+        field = {
+            "pressure": np.asarray(solved.pressure, dtype=float),
+            "theta": np.asarray(solved.theta, dtype=float),
+            "z": np.asarray(solved.z, dtype=float),
+        }
+        return solved.to_dict(), field
+    return run_case(case), None
+
+
+def evaluate_sample(
+    evaluator: Evaluator, base: Mapping[str, Any], inputs: Mapping[str, float], keep_pressure: bool
+) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
+    """Solve one sample and never raise: a failure becomes a row with status ``failed`` and its reason.
+
+    Returns
+    -------
+    row : dict
+        ``status`` (``ok`` | ``failed``), ``reason`` (None when ok; ``"<ExceptionClass>: message"``, or
+        ``"not converged: message"``), ``solve_time`` (s) and every :data:`OUTPUT_COLUMNS` entry (NaN
+        when the solver raised; the reported values when it did not converge).
+    field : dict or None
+        The evaluator's field (``pressure``, ``theta``, ``z``), only for an ``ok`` sample with
+        ``keep_pressure``.
+    """
+    start = time.perf_counter()
+    try:
+        result, field = evaluator(case_for_sample(base, inputs), keep_pressure)
+        row = flatten_result(result)
+        if result.get("converged", True) is not True:
+            reason = f"not converged: {result.get('message', '')}".rstrip(": ")
+            row.update(status=STATUS_FAILED, reason=reason)
+            field = None
+        else:
+            row.update(status=STATUS_OK, reason=None)
+    except HydrobearingError as exc:
+        row, field = _failed_row(exc), None
+    except Exception as exc:
+        row, field = _failed_row(exc), None
+    row["solve_time"] = time.perf_counter() - start
+    return row, field
+
+
+def _failed_row(exc: BaseException) -> dict[str, Any]:
+    row: dict[str, Any] = dict.fromkeys(OUTPUT_COLUMNS, math.nan)
+    for name in COUNT_COLUMNS:
+        row[name] = None
+    message = " ".join(str(exc).split())  # one line, whatever the exception printed
+    row.update(status=STATUS_FAILED, reason=f"{type(exc).__name__}: {message}" if message else type(exc).__name__)
+    return row
+
+
+@dataclass(frozen=True, eq=False)
+class ChunkResult:
+    """What a worker sends back for one chunk.
+
+    Attributes
+    ----------
+    index : int
+        Chunk number (part file ``part-<index>``).
+    rows : list of dict
+        One per sample, in sample order: ``sample_id``, the inputs, then :func:`evaluate_sample`'s row.
+    pressure : ndarray, shape (n, n_theta, n_z), Pa, or None
+        Pressure fields in row order, NaN for failed samples; None unless requested, or when no sample
+        of the chunk succeeded.
+    theta, z : ndarray or None
+        The grid of the fields (rad, m), from the first ok sample.
+    wall_time : float
+        Seconds the chunk took on the worker.
+    worker : str
+        ``host:pid`` of the worker process.
+    peak_rss : int
+        Peak resident memory of the worker process so far, bytes.
+    """
+
+    index: int
+    rows: list
+    pressure: np.ndarray | None
+    theta: np.ndarray | None
+    z: np.ndarray | None
+    wall_time: float
+    worker: str
+    peak_rss: int
+
+
+def evaluate_chunk(
+    evaluator: Evaluator,
+    base: Mapping[str, Any],
+    index: int,
+    sample_ids: Sequence[int],
+    inputs: Mapping[str, Sequence[float]],
+    keep_pressure: bool,
+) -> ChunkResult:
+    """Solve the samples of one chunk, in order (runs in a worker process).
+
+    Parameters
+    ----------
+    evaluator : callable
+        Module-level function ``(case, keep_pressure) -> (result dict, field dict or None)``.
+    base : mapping
+        Base case tables.
+    index : int
+        Chunk number.
+    sample_ids : sequence of int
+    inputs : mapping
+        Input name -> values, aligned with ``sample_ids``.
+    keep_pressure : bool
+    """
+    start = time.perf_counter()
+    names = list(inputs)
+    rows = []
+    fields: list[dict[str, np.ndarray] | None] = []
+    for k, sample_id in enumerate(sample_ids):
+        values = {name: float(inputs[name][k]) for name in names}
+        row, field = evaluate_sample(evaluator, base, values, keep_pressure)
+        rows.append({"sample_id": int(sample_id), **values, **row})
+        fields.append(field if keep_pressure else None)
+    first = next((f for f in fields if f is not None), None)
+    return ChunkResult(
+        index=index,
+        rows=rows,
+        pressure=_stack_fields([None if f is None else f["pressure"] for f in fields]),
+        theta=None if first is None else np.asarray(first["theta"], dtype=float),
+        z=None if first is None else np.asarray(first["z"], dtype=float),
+        wall_time=time.perf_counter() - start,
+        worker=f"{socket.gethostname()}:{os.getpid()}",
+        peak_rss=_peak_rss(),
+    )
+
+
+def _stack_fields(fields: list[np.ndarray | None]) -> np.ndarray | None:
+    fields = [None if f is None else np.asarray(f, dtype=float) for f in fields]
+    shapes = {f.shape for f in fields if f is not None}
+    if not shapes:
+        return None
+    if len(shapes) > 1:  # one grid per dataset: the base case fixes it
+        raise ValueError(f"pressure fields of one chunk differ in shape: {sorted(shapes)}")
+    shape = shapes.pop()
+    out = np.full((len(fields), *shape), np.nan)
+    for k, f in enumerate(fields):
+        if f is not None:
+            out[k] = f
+    return out
+
+
+def _peak_rss() -> int:
+    try:
+        import resource
+    except ImportError:  # pragma: no cover - Windows has no getrusage
+        return 0
+    # ru_maxrss is in KiB on Linux and in bytes on macOS.
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return int(rss if sys.platform == "darwin" else rss * 1024)
