@@ -22,9 +22,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         action="store_true",
         help="evaluate samples outside the surrogate's training box (flagged) instead of refusing",
     )
-    p.add_argument(
-        "--tracking-uri", help="MLflow tracking store (default: MLFLOW_TRACKING_URI or sqlite:///mlflow.db)"
-    )
+    p.add_argument("--tracking-uri", help="MLflow tracking store (default: MLFLOW_TRACKING_URI or sqlite:///mlflow.db)")
     p.add_argument("--no-tracking", action="store_true", help="do not log an MLflow run")
     p.set_defaults(func=_run)
 
@@ -60,8 +58,7 @@ def _run(args: argparse.Namespace) -> int:
     print(f"{'output':<20}{'mean':>13}{'std':>12}{'CoV':>9}{'q05':>13}{'q50':>13}{'q95':>13}")
     for st in result.statistics:
         print(
-            f"{st.name:<20}{st.mean:>13.5g}{st.std:>12.4g}{st.cov:>9.3g}{st.q05:>13.5g}{st.q50:>13.5g}"
-            f"{st.q95:>13.5g}"
+            f"{st.name:<20}{st.mean:>13.5g}{st.std:>12.4g}{st.cov:>9.3g}{st.q05:>13.5g}{st.q50:>13.5g}{st.q95:>13.5g}"
         )
     for p in result.probabilities:
         print(f"P({p.description}) = {p.probability:.4g}  [{p.ci[0]:.4g}, {p.ci[1]:.4g}]  ({p.count}/{p.n})")
@@ -69,8 +66,5 @@ def _run(args: argparse.Namespace) -> int:
         print(f"note: {note}")
     print(f"report: {result.report_dir}")
     if result.run_id:
-        print(
-            f"MLflow run {result.run_id}; browse with: mlflow ui --backend-store-uri <tracking URI> "
-            "--host 127.0.0.1"
-        )
+        print(f"MLflow run {result.run_id}; browse with: mlflow ui --backend-store-uri <tracking URI> --host 127.0.0.1")
     return 0

@@ -108,9 +108,7 @@ class SurrogateEvaluator:
         n_out = int(np.count_nonzero(outside))
         if n_out and not self.allow_outside:
             counts = {k: v for k, v in outside_box_counts(inputs, bounds).items() if v}
-            detail = ", ".join(
-                f"{k}: {v} (box [{bounds[k][0]:g}, {bounds[k][1]:g}])" for k, v in counts.items()
-            )
+            detail = ", ".join(f"{k}: {v} (box [{bounds[k][0]:g}, {bounds[k][1]:g}])" for k, v in counts.items())
             raise InvalidParameterError(
                 f"{n_out} of {len(inputs)} samples lie outside the surrogate's training box ({detail}); "
                 "narrow the distributions (e.g. truncnormal inside the box), train on a wider dataset, "
@@ -214,10 +212,17 @@ class SolverEvaluator:
             return list(pool.map(fn, *zip(*tasks, strict=True)))
 
 
-def make_evaluator(spec: UQSpec, *, allow_outside: bool | None = None, predictor: Predictor | None = None):
+def make_evaluator(
+    spec: UQSpec,
+    *,
+    allow_outside: bool | None = None,
+    predictor: Predictor | None = None,
+    tracking_uri: str | None = None,
+) -> SurrogateEvaluator | SolverEvaluator:
     """The evaluator the spec asks for (the surrogate is loaded with ``hydrobearing.surrogates.load``).
 
-    ``allow_outside`` overrides ``spec.evaluator.allow_outside``; ``predictor`` skips loading the model.
+    ``allow_outside`` overrides ``spec.evaluator.allow_outside``; ``predictor`` skips loading the model;
+    ``tracking_uri`` is the MLflow store of a ``models:/`` or ``runs:/`` model URI.
     """
     ev = spec.evaluator
     if ev.kind == "solver":
@@ -225,6 +230,6 @@ def make_evaluator(spec: UQSpec, *, allow_outside: bool | None = None, predictor
     if predictor is None:
         from .. import surrogates
 
-        predictor = surrogates.load(ev.model)
+        predictor = surrogates.load(ev.model, tracking_uri=tracking_uri)
     allow = ev.allow_outside if allow_outside is None else allow_outside
     return SurrogateEvaluator(predictor, spec, allow_outside=allow, name=f"surrogate {ev.model}")

@@ -49,9 +49,7 @@ class RossExport:
         return d
 
 
-def ross_export(
-    evaluate: Callable[[pd.DataFrame], Any], samples: pd.DataFrame, speeds: np.ndarray
-) -> RossExport:
+def ross_export(evaluate: Callable[[pd.DataFrame], Any], samples: pd.DataFrame, speeds: np.ndarray) -> RossExport:
     """Evaluate ``samples`` at each of ``speeds`` and arrange the coefficients for ROSS.
 
     Parameters
@@ -126,8 +124,7 @@ def load_ross_export(path: str | Path) -> RossExport:
     for k, v in coefs.items():
         if v.ndim != 2 or v.shape[0] != speeds.size:
             raise ArtifactError(
-                f"ROSS export {str(path)!r}: {k} must be shaped (n_speeds={speeds.size}, n_samples); "
-                f"got {v.shape}"
+                f"ROSS export {str(path)!r}: {k} must be shaped (n_speeds={speeds.size}, n_samples); got {v.shape}"
             )
     return RossExport(speeds=speeds, coefficients=coefs, inputs=inputs)
 
@@ -137,10 +134,6 @@ def st_bearing_element(export: RossExport, n: int, **kwargs: Any) -> Any:
     try:
         import ross.stochastic as srs
     except ImportError as exc:  # pragma: no cover - depends on the optional extra
-        raise ImportError(
-            "building a ROSS element needs ross-rotordynamics: pip install 'hydrobearing[ross]'"
-        ) from exc
+        raise ImportError("building a ROSS element needs ross-rotordynamics: pip install 'hydrobearing[ross]'") from exc
     lists = {k: [list(row) for row in export.coefficients[k]] for k in COEFFICIENTS}
-    return srs.ST_BearingElement(
-        n=n, frequency=export.speeds, is_random=list(COEFFICIENTS), **lists, **kwargs
-    )
+    return srs.ST_BearingElement(n=n, frequency=export.speeds, is_random=list(COEFFICIENTS), **lists, **kwargs)

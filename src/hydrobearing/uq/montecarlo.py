@@ -73,9 +73,7 @@ def output_statistics(name: str, values: np.ndarray, confidence: float = 0.95) -
     n = v.size
     if n < 2:
         nan2 = (np.nan, np.nan)
-        return OutputStatistics(
-            name, n, np.nan, np.nan, np.nan, np.nan, np.nan, np.nan, *(nan2,) * 5, confidence
-        )
+        return OutputStatistics(name, n, np.nan, np.nan, np.nan, np.nan, np.nan, np.nan, *(nan2,) * 5, confidence)
     mean = float(v.mean())
     dev = v - mean
     var = float(dev @ dev / (n - 1))

@@ -247,8 +247,7 @@ def pce_fit_indices(
         order -= 1
     if len(x) < 2 * len(expansion):
         raise InvalidParameterError(
-            f"a PCE of order 1 in {len(names)} inputs needs at least {2 * len(expansion)} valid samples; "
-            f"got {len(x)}"
+            f"a PCE of order 1 in {len(names)} inputs needs at least {2 * len(expansion)} valid samples; got {len(x)}"
         )
     basis = np.asarray(expansion(*x.T), dtype=float).T  # (n, n_terms)
     coef, *_ = np.linalg.lstsq(basis, y, rcond=None)
@@ -278,8 +277,6 @@ def fit_pce_indices(
     values = (
         result
         if isinstance(result, pd.DataFrame)
-        else pd.DataFrame(np.asarray(result, dtype=float).reshape(n_samples, -1)).rename(
-            columns=lambda j: f"y{j}"
-        )
+        else pd.DataFrame(np.asarray(result, dtype=float).reshape(n_samples, -1)).rename(columns=lambda j: f"y{j}")
     )
     return replace(pce_fit_indices(x, values, parameters, order), evaluations=n_samples)

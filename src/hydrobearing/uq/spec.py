@@ -144,8 +144,7 @@ class UncertainParameter:
                 )
         if self.distribution == "truncnormal" and not self.lower <= self.mean <= self.upper:
             raise InvalidParameterError(
-                f"{where}.mean must be in [lower, upper] = [{self.lower:g}, {self.upper:g}]; "
-                f"got {self.mean!r}"
+                f"{where}.mean must be in [lower, upper] = [{self.lower:g}, {self.upper:g}]; got {self.mean!r}"
             )
         if self.distribution == "lognormal" and low < 0.0:
             raise InvalidParameterError(f"{where}: a lognormal distribution needs a positive quantity")
@@ -175,8 +174,7 @@ class Correlation:
     def __post_init__(self) -> None:
         if len(set(self.parameters)) != len(self.parameters) or len(self.parameters) < 2:
             raise InvalidParameterError(
-                "correlation.parameters must name at least two distinct parameters; "
-                f"got {list(self.parameters)}"
+                f"correlation.parameters must name at least two distinct parameters; got {list(self.parameters)}"
             )
         m = np.array(self.matrix, dtype=float)
         n = len(self.parameters)
@@ -329,13 +327,10 @@ class UQSpec:
         if self.correlation is not None:
             for p in self.correlation.parameters:
                 if p not in names:
-                    raise InvalidParameterError(
-                        f"correlation.parameters names {p!r}, which is not under [parameters]"
-                    )
+                    raise InvalidParameterError(f"correlation.parameters names {p!r}, which is not under [parameters]")
             if self.sobol is not None and self.sobol.enabled:
                 raise InvalidParameterError(
-                    "Sobol indices assume independent inputs; "
-                    "remove [correlation] or set sobol.enabled = false"
+                    "Sobol indices assume independent inputs; remove [correlation] or set sobol.enabled = false"
                 )
         if self.outputs is not None:
             for o in self.outputs:
@@ -458,9 +453,7 @@ def spec_from_dict(data: Mapping[str, Any], base_dir: str | Path | None = None) 
 
     outputs = data.get("outputs")
     kwargs = {
-        k: data[k]
-        for k in ("n_samples", "sampling", "seed", "rotor_mass_per_bearing", "confidence")
-        if k in data
+        k: data[k] for k in ("n_samples", "sampling", "seed", "rotor_mass_per_bearing", "confidence") if k in data
     }
     return UQSpec(
         name=str(data.get("name", "uq")),

@@ -168,7 +168,12 @@ def run_uq(
     t_start = time.perf_counter()
     timings: dict[str, float] = {}
     if evaluator is None:
-        evaluator = make_evaluator(spec, allow_outside=allow_outside, predictor=predictor)
+        evaluator = make_evaluator(
+            spec,
+            allow_outside=allow_outside,
+            predictor=predictor,
+            tracking_uri=tracking_uri or spec.tracking.uri,
+        )
     notes: list[str] = []
 
     t = time.perf_counter()
@@ -186,9 +191,7 @@ def run_uq(
         names = list(outputs.columns)
     valid = ~evaluation.failed
     if evaluation.n_failed:
-        notes.append(
-            f"{evaluation.n_failed} of {len(samples)} samples failed and are left out of the statistics"
-        )
+        notes.append(f"{evaluation.n_failed} of {len(samples)} samples failed and are left out of the statistics")
     if evaluation.n_outside:
         notes.append(
             f"{evaluation.n_outside} of {len(samples)} samples lie outside the surrogate's training box "
@@ -367,9 +370,7 @@ def write_report(result: UQResult, outdir: str | Path) -> dict[str, Path]:
     summary = result.summary()
     for key in ("evaluator", "n_samples", "sampling", "n_valid", "n_failed", "n_outside_training_box"):
         lines.append(f"- {key}: {summary[key]}")
-    lines.append(
-        f"- evaluation time: {summary['evaluation_time_s']:.3g} s; study: {summary['wall_time_s']:.3g} s"
-    )
+    lines.append(f"- evaluation time: {summary['evaluation_time_s']:.3g} s; study: {summary['wall_time_s']:.3g} s")
     for note in result.notes:
         lines.append(f"- note: {note}")
     conf = round(100 * result.spec.confidence)
@@ -378,9 +379,7 @@ def write_report(result: UQResult, outdir: str | Path) -> dict[str, Path]:
     lines.append(_markdown_table(stats[[*cols, "q05", "q50", "q95"]]))
     if len(probs):
         lines += ["", f"## Threshold probabilities (Wilson {conf} % intervals)", ""]
-        lines.append(
-            _markdown_table(probs[["name", "description", "count", "n", "probability", "ci_low", "ci_high"]])
-        )
+        lines.append(_markdown_table(probs[["name", "description", "count", "n", "probability", "ci_low", "ci_high"]]))
     if len(sobol):
         lines += ["", "## Sobol indices", ""]
         for s in result.sobol:
@@ -433,9 +432,7 @@ def log_study(result: UQResult, report_dir: Path, tracking_uri: str | None = Non
             metrics[f"P.{p.name}"] = p.probability
             metrics[f"P.{p.name}.ci_high"] = p.ci[1]
         tracking.log_metrics(metrics)
-        tracking.log_artifacts(
-            [f for f in report_dir.iterdir() if f.suffix != ".parquet"], artifact_path="report"
-        )
+        tracking.log_artifacts([f for f in report_dir.iterdir() if f.suffix != ".parquet"], artifact_path="report")
         return run.info.run_id
 
 
@@ -461,9 +458,7 @@ class Comparison:
         return bool(self.table["within"].all())
 
 
-def compare_evaluators(
-    reference: Evaluation, candidate: Evaluation, tolerances: Mapping[str, float]
-) -> Comparison:
+def compare_evaluators(reference: Evaluation, candidate: Evaluation, tolerances: Mapping[str, float]) -> Comparison:
     """Compare the mean and std of every output of two evaluations of the same samples.
 
     For each output with a tolerance τ (the surrogate's measured test RMSE, in the output's unit), the

@@ -33,9 +33,7 @@ def rotor_mass(spec: UQSpec, inputs: pd.DataFrame) -> np.ndarray:
     return inputs["load"].to_numpy(dtype=float) / GRAVITY
 
 
-def whirl_unstable(
-    outputs: pd.DataFrame, inputs: pd.DataFrame, mass: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
+def whirl_unstable(outputs: pd.DataFrame, inputs: pd.DataFrame, mass: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Whirl instability at the running speed: (unstable, decided), bool arrays shaped (n,)."""
     k, c = stiffness_damping(outputs)
     speed = inputs["speed"].to_numpy(dtype=float)
@@ -93,9 +91,7 @@ def threshold_probabilities(
     if "speed" in inputs.columns and (spec.rotor_mass_per_bearing is not None or "load" in inputs.columns):
         mass = rotor_mass(spec, inputs)
         unstable, decided = whirl_unstable(outputs, inputs, mass)
-        what = (
-            f"{spec.rotor_mass_per_bearing:g} kg" if spec.rotor_mass_per_bearing is not None else "load / g"
-        )
+        what = f"{spec.rotor_mass_per_bearing:g} kg" if spec.rotor_mass_per_bearing is not None else "load / g"
         probs.append(
             event_probability(
                 "whirl_unstable",
