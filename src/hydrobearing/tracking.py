@@ -27,6 +27,8 @@ import json
 import math
 import os
 import tempfile
+import time
+import warnings
 from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
@@ -38,6 +40,9 @@ from .errors import ArtifactError
 
 DEFAULT_TRACKING_URI = "sqlite:///mlflow.db"
 """Embedded default store: a SQLite file in the working directory (relative to it, like MLflow's own)."""
+
+# Progress bars on every artifact download clutter the command-line output.
+os.environ.setdefault("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")
 
 # MLflow refuses longer parameter values; longer ones (a whole config) go in as artifacts instead.
 _MAX_PARAM_LENGTH = 6000
@@ -57,6 +62,11 @@ def _configure(tracking_uri: str | None) -> str:
     if not os.environ.get("MLFLOW_REGISTRY_URI"):
         mlflow.set_registry_uri(uri)
     return uri
+
+
+def _client(tracking_uri: str | None) -> MlflowClient:
+    uri = resolve_tracking_uri(tracking_uri)
+    return MlflowClient(tracking_uri=uri, registry_uri=os.environ.get("MLFLOW_REGISTRY_URI") or uri)
 
 
 @contextlib.contextmanager
@@ -133,14 +143,27 @@ def log_metrics(metrics: Mapping[str, float], step: int | None = None) -> None:
         mlflow.log_metrics(clean, step=step)
 
 
+def log_series(name: str, values: Iterable[float]) -> None:
+    """Log a metric history (one value per step, e.g. a loss per epoch) in batches, not one call per step."""
+    from mlflow.entities import Metric
+
+    run_id = active_run_id()
+    if run_id is None:
+        raise ArtifactError(f"cannot log {name!r}: no active run")
+    now = int(time.time() * 1000)
+    metrics = [Metric(name, float(v), now, step) for step, v in enumerate(values) if math.isfinite(float(v))]
+    client = MlflowClient()
+    # The tracking API takes at most 1000 metrics per batch.
+    for start in range(0, len(metrics), 1000):
+        client.log_batch(run_id, metrics=metrics[start : start + 1000])
+
+
 def set_tags(tags: Mapping[str, Any]) -> None:
     """Set tags on the active run."""
     mlflow.set_tags({k: str(v) for k, v in tags.items()})
 
 
-def log_artifacts(
-    paths: str | os.PathLike | Iterable[str | os.PathLike], artifact_path: str | None = None
-) -> None:
+def log_artifacts(paths: str | os.PathLike | Iterable[str | os.PathLike], artifact_path: str | None = None) -> None:
     """Log files or directories (a directory's contents go under ``artifact_path``) to the active run."""
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
@@ -171,6 +194,7 @@ def log_model_from_code(
     *,
     name: str = "model",
     registered_model_name: str | None = None,
+    pip_requirements: Iterable[str] | None = None,
 ) -> Any:
     """Log an ``mlflow.pyfunc`` model defined by a script (MLflow "models from code") in the active run.
 
@@ -189,6 +213,8 @@ def log_model_from_code(
         Name of the logged model inside the run.
     registered_model_name : str, optional
         Register the logged model as a new version of this registered model.
+    pip_requirements : iterable of str, optional
+        Requirements recorded with the model (default: MLflow infers them, slowly).
 
     Returns
     -------
@@ -196,14 +222,18 @@ def log_model_from_code(
         ``model_uri`` addresses the logged model; ``registered_model_version`` is set when registered.
     """
     signature = mlflow.models.infer_signature(input_example, output_example)
-    return mlflow.pyfunc.log_model(
-        name=name,
-        python_model=str(code_path),
-        artifacts=dict(artifacts),
-        signature=signature,
-        input_example=input_example,
-        registered_model_name=registered_model_name,
-    )
+    with warnings.catch_warnings():
+        # MLflow suggests type hints on predict(); the explicit signature already describes the data.
+        warnings.filterwarnings("ignore", message=".*type hints.*", category=UserWarning)
+        return mlflow.pyfunc.log_model(
+            name=name,
+            python_model=str(code_path),
+            artifacts=dict(artifacts),
+            signature=signature,
+            input_example=input_example,
+            registered_model_name=registered_model_name,
+            pip_requirements=list(pip_requirements) if pip_requirements is not None else None,
+        )
 
 
 def promote_if_better(
@@ -225,9 +255,7 @@ def promote_if_better(
     bool
         True when the alias now points to ``version``.
     """
-    client = MlflowClient(
-        tracking_uri=resolve_tracking_uri(tracking_uri), registry_uri=resolve_tracking_uri(tracking_uri)
-    )
+    client = _client(tracking_uri)
     client.set_model_version_tag(name, str(version), score_tag, repr(float(score)))
     try:
         current = client.get_model_version_by_alias(name, alias)
@@ -243,6 +271,15 @@ def promote_if_better(
             return False
     client.set_registered_model_alias(name, alias, str(version))
     return True
+
+
+def alias_version(name: str, alias: str, tracking_uri: str | None = None) -> str | None:
+    """The version of registered model ``name`` that ``alias`` points to, or None."""
+    client = _client(tracking_uri)
+    try:
+        return str(client.get_model_version_by_alias(name, alias).version)
+    except mlflow.exceptions.MlflowException:
+        return None
 
 
 def download(uri: str, tracking_uri: str | None = None, dst: str | os.PathLike | None = None) -> Path:
@@ -265,11 +302,9 @@ def download(uri: str, tracking_uri: str | None = None, dst: str | os.PathLike |
 
 def get_run(run_id: str, tracking_uri: str | None = None) -> Any:
     """Return the stored run (``.data.params``, ``.data.metrics``, ``.info``) for ``run_id``."""
-    client = MlflowClient(tracking_uri=resolve_tracking_uri(tracking_uri))
-    return client.get_run(run_id)
+    return _client(tracking_uri).get_run(run_id)
 
 
 def list_artifacts(run_id: str, path: str | None = None, tracking_uri: str | None = None) -> list[str]:
     """Return the artifact paths stored under ``path`` of run ``run_id``."""
-    client = MlflowClient(tracking_uri=resolve_tracking_uri(tracking_uri))
-    return [f.path for f in client.list_artifacts(run_id, path)]
+    return [f.path for f in _client(tracking_uri).list_artifacts(run_id, path)]

@@ -19,7 +19,7 @@ def sha256(path: Path) -> str:
 
 
 def write_json(path: Path, data: dict[str, Any]) -> None:
-    Path(path).write_text(json.dumps(data, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    Path(path).write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
 
 
 def read_json(path: Path, kind: str) -> dict[str, Any]:

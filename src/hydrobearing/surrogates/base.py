@@ -82,9 +82,7 @@ def clearance_from_metadata(metadata: Mapping[str, Any] | None) -> float | None:
     if not metadata:
         return None
     spec = metadata.get("spec", metadata)
-    base = (
-        spec.get("base", spec.get("base_case", spec.get("case", spec))) if isinstance(spec, Mapping) else spec
-    )
+    base = spec.get("base", spec.get("base_case", spec.get("case", spec))) if isinstance(spec, Mapping) else spec
     value = _find_key(base, "clearance")
     if value is None:
         value = _find_key(metadata, "clearance")
@@ -245,9 +243,7 @@ class BearingSurrogate:
         low, high = X.min(axis=0), X.max(axis=0)
         self.estimator_ = regressor
         self.clearance_ = None if clearance is None else float(clearance)
-        self.bounds_ = {
-            name: (float(lo), float(hi)) for name, lo, hi in zip(self.inputs, low, high, strict=True)
-        }
+        self.bounds_ = {name: (float(lo), float(hi)) for name, lo, hi in zip(self.inputs, low, high, strict=True)}
         self.n_train_ = len(X)
         return self
 
@@ -255,9 +251,7 @@ class BearingSurrogate:
         if isinstance(inputs, pd.DataFrame):
             missing = [c for c in self.inputs if c not in inputs.columns]
             if missing:
-                raise InvalidParameterError(
-                    f"query lacks input column(s) {missing}; need {list(self.inputs)}"
-                )
+                raise InvalidParameterError(f"query lacks input column(s) {missing}; need {list(self.inputs)}")
             return inputs[list(self.inputs)].to_numpy(dtype=float), inputs.index
         if isinstance(inputs, Mapping):
             return self._query_array(pd.DataFrame({k: np.atleast_1d(v) for k, v in inputs.items()}))
@@ -379,10 +373,8 @@ class BearingSurrogate:
             bounds = {k: (float(v[0]), float(v[1])) for k, v in meta["bounds"].items()}
         except (KeyError, TypeError, ValueError, IndexError) as exc:
             raise ArtifactError(f"{directory / META} is malformed: {exc}") from None
-        if list(bounds) != list(model.inputs):
-            raise ArtifactError(
-                f"{directory / META}: bounds name {list(bounds)}, inputs {list(model.inputs)}"
-            )
+        if set(bounds) != set(model.inputs):
+            raise ArtifactError(f"{directory / META}: bounds name {list(bounds)}, inputs {list(model.inputs)}")
         if (
             model.dimensionless
             and "clearance" not in model.inputs
@@ -406,6 +398,6 @@ class BearingSurrogate:
             )
         model.estimator_ = estimator
         model.clearance_ = None if meta["clearance"] is None else float(meta["clearance"])
-        model.bounds_ = bounds
+        model.bounds_ = {name: bounds[name] for name in model.inputs}
         model.n_train_ = int(meta.get("n_train", 0))
         return model

@@ -185,9 +185,7 @@ class NeuralNetRegressor:
             order = rng.permutation(len(X))
             n_val = max(1, round(self.validation_fraction * len(X)))
             if len(X) - n_val < 2:
-                raise InvalidParameterError(
-                    f"need at least 3 training rows for a validation hold-out; got {len(X)}"
-                )
+                raise InvalidParameterError(f"need at least 3 training rows for a validation hold-out; got {len(X)}")
             X_val, y_val = X[order[:n_val]], y[order[:n_val]]
             X, y = X[order[n_val:]], y[order[n_val:]]
         else:
@@ -209,9 +207,7 @@ class NeuralNetRegressor:
 
         with _deterministic(int(self.seed), device):
             network = _network(X.shape[1], self.hidden_layers, y.shape[1], self.activation).to(device)
-            optimizer = torch.optim.AdamW(
-                network.parameters(), lr=self.learning_rate, weight_decay=self.weight_decay
-            )
+            optimizer = torch.optim.AdamW(network.parameters(), lr=self.learning_rate, weight_decay=self.weight_decay)
             if self.lr_schedule == "plateau":
                 scheduler = torch.optim.lr_scheduler.ReduceLROnPlateau(
                     optimizer, factor=0.5, patience=max(1, self.patience // 4)
@@ -332,9 +328,7 @@ class NeuralNetRegressor:
         try:
             network.load_state_dict(state, strict=True)
         except (RuntimeError, TypeError, AttributeError) as exc:
-            raise ArtifactError(
-                f"network weights {weights} do not match the architecture in {META}: {exc}"
-            ) from None
+            raise ArtifactError(f"network weights {weights} do not match the architecture in {META}: {exc}") from None
         model.network_ = network.eval()
         model.input_scaler_ = InputScaler.from_dict(meta["input_scaler"], n_in)
         model.output_scaler_ = OutputScaler.from_dict(meta["output_scaler"], n_out)

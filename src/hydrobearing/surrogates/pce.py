@@ -108,11 +108,7 @@ class _PerOutputSparse:
             # LARS warns about early stopping on collinear columns; the CV error accounts for it.
             warnings.simplefilter("ignore")
             for j in range(y.shape[1]):
-                coef[j] = (
-                    model_cls(fit_intercept=False, cv=folds, max_iter=min(X.shape[1], 1000))
-                    .fit(X, y[:, j])
-                    .coef_
-                )
+                coef[j] = model_cls(fit_intercept=False, cv=folds, max_iter=min(X.shape[1], 1000)).fit(X, y[:, j]).coef_
         self.coef_ = coef
         return self
 

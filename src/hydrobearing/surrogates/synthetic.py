@@ -60,11 +60,7 @@ def short_bearing_coefficients(eps, load, clearance, speed):
     return {
         "kxx": 4 * a * h0 * (pi2 * (2 - eps**2) + 16 * eps**2),
         "kxy": np.pi * a * h0 * (pi2 * (1 - eps**2) ** 2 - 16 * eps**4) / (eps * s),
-        "kyx": -np.pi
-        * a
-        * h0
-        * (pi2 * (1 - eps**2) * (1 + 2 * eps**2) + 32 * eps**2 * (1 + eps**2))
-        / (eps * s),
+        "kyx": -np.pi * a * h0 * (pi2 * (1 - eps**2) * (1 + 2 * eps**2) + 32 * eps**2 * (1 + eps**2)) / (eps * s),
         "kyy": 4 * a * h0 * (pi2 * (1 + 2 * eps**2) + 32 * eps**2 * (1 + eps**2) / (1 - eps**2)),
         "cxx": 2 * np.pi * b * h0 * s * (pi2 * (1 + 2 * eps**2) - 16 * eps**2) / eps,
         "cxy": -8 * b * h0 * (pi2 * (1 + 2 * eps**2) - 16 * eps**2),

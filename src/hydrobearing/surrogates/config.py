@@ -1,0 +1,238 @@
+"""Training configuration: TOML → :class:`TrainingConfig`, refused before any work if anything is off.
+
+Layout (every table optional except ``[data]``; see ``training/*.toml``)::
+
+    name = "paper-comparison"          # run and model names
+    surrogates = ["nn", "pce"]         # which to train; the best is registered
+    output_dir = "models/paper-comparison"
+
+    [data]
+    dataset = "data/paper-comparison"  # a directory written by `hydrobearing generate`
+    inputs = ["speed", "load", "preload", "wear_depth"]
+    outputs = ["eccentricity_ratio", "attitude_angle_deg", "kxx", ..., "cyy", "min_film"]
+    dimensionless = true               # learn K̄, C̄, h_min/F; predictions are dimensional either way
+    log_inputs = ["speed", "load"]     # scaled in log space (network; PCE expansion variables)
+    # clearance = 9e-5                 # F (m), when the dataset metadata lacks it
+
+    [split]                            # seeded: same seed, same rows
+    validation = 0.1                   # fractions of the usable rows
+    test = 0.2
+    train_size = 4000                  # optional cap on the training rows (the rest stay unused)
+    seed = 0
+
+    [nn]                               # NeuralNetRegressor arguments
+    [pce]                              # PolynomialChaosRegressor arguments
+
+    [learning_curve]
+    sizes = [100, 250, 500, 1000, 2000, 4000]   # empty: no learning curve
+    max_epochs = 1000                           # network epochs cap for the curve's fits
+
+    [tracking]
+    enabled = true
+    experiment = "surrogates"
+    registered_model = "paper-comparison"      # empty string: do not register
+    alias = "best"
+
+Relative paths are taken from the working directory.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import os
+import sys
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .._checks import check_choice, check_int, check_keys, check_range
+from ..errors import InvalidParameterError
+from .base import DEFAULT_INPUTS, DEFAULT_LOG_INPUTS, KINDS
+from .scaling import DEFAULT_OUTPUTS, INPUTS
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+
+def _tuple_of_str(where: str, value: Any) -> tuple[str, ...]:
+    if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+        raise InvalidParameterError(f"{where} must be a list of strings; got {value!r}")
+    return tuple(value)
+
+
+@dataclass(frozen=True)
+class DataConfig:
+    dataset: str
+    inputs: tuple[str, ...] = DEFAULT_INPUTS
+    outputs: tuple[str, ...] = DEFAULT_OUTPUTS
+    dimensionless: bool = True
+    log_inputs: tuple[str, ...] = DEFAULT_LOG_INPUTS
+    clearance: float | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.dataset, str) or not self.dataset:
+            raise InvalidParameterError(f"data.dataset must name a dataset directory; got {self.dataset!r}")
+        for name in self.inputs:
+            check_choice("data.inputs entry", name, INPUTS)
+        if not isinstance(self.dimensionless, bool):
+            raise InvalidParameterError(f"data.dimensionless must be true or false; got {self.dimensionless!r}")
+        for name in self.log_inputs:
+            if name not in self.inputs:
+                raise InvalidParameterError(f"data.log_inputs must be among data.inputs; got {name!r}")
+        if self.clearance is not None:
+            check_range("data.clearance", self.clearance, 0.0, 1.0, unit="m", closed="neither")
+
+
+@dataclass(frozen=True)
+class SplitConfig:
+    validation: float = 0.1
+    test: float = 0.2
+    train_size: int | None = None
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        check_range("split.validation", self.validation, 0.0, 1.0, closed="neither")
+        check_range("split.test", self.test, 0.0, 1.0, closed="neither")
+        if self.validation + self.test >= 1.0:
+            raise InvalidParameterError(
+                f"split.validation + split.test must be < 1; got {self.validation} + {self.test}"
+            )
+        if self.train_size is not None:
+            check_int("split.train_size", self.train_size, 2)
+        check_int("split.seed", self.seed, 0)
+
+
+@dataclass(frozen=True)
+class LearningCurveConfig:
+    sizes: tuple[int, ...] = ()
+    max_epochs: int | None = None
+
+    def __post_init__(self) -> None:
+        for s in self.sizes:
+            check_int("learning_curve.sizes entry", s, 10)
+        if self.max_epochs is not None:
+            check_int("learning_curve.max_epochs", self.max_epochs, 1)
+
+
+@dataclass(frozen=True)
+class TrackingConfig:
+    enabled: bool = True
+    experiment: str = "surrogates"
+    registered_model: str = ""
+    alias: str = "best"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.enabled, bool):
+            raise InvalidParameterError(f"tracking.enabled must be true or false; got {self.enabled!r}")
+        if not isinstance(self.experiment, str) or not self.experiment:
+            raise InvalidParameterError(f"tracking.experiment must be a non-empty string; got {self.experiment!r}")
+        if not isinstance(self.alias, str) or not self.alias or not self.alias.replace("_", "").isalnum():
+            raise InvalidParameterError(f"tracking.alias must be letters, digits or _; got {self.alias!r}")
+
+
+@dataclass(frozen=True)
+class TrainingConfig:
+    """A whole training job; build it with :func:`load_config` or :func:`config_from_dict`."""
+
+    data: DataConfig
+    name: str = "surrogates"
+    surrogates: tuple[str, ...] = ("nn", "pce")
+    output_dir: str = "models"
+    split: SplitConfig = field(default_factory=SplitConfig)
+    nn: Mapping[str, Any] = field(default_factory=dict)
+    pce: Mapping[str, Any] = field(default_factory=dict)
+    learning_curve: LearningCurveConfig = field(default_factory=LearningCurveConfig)
+    tracking: TrackingConfig = field(default_factory=TrackingConfig)
+
+    def __post_init__(self) -> None:
+        if not self.surrogates:
+            raise InvalidParameterError("surrogates must list at least one of 'nn', 'pce'; got []")
+        for kind in self.surrogates:
+            check_choice("surrogates entry", kind, KINDS)
+        if len(set(self.surrogates)) != len(self.surrogates):
+            raise InvalidParameterError(f"surrogates must not repeat; got {list(self.surrogates)}")
+        if not isinstance(self.name, str) or not self.name:
+            raise InvalidParameterError(f"name must be a non-empty string; got {self.name!r}")
+        # Hyperparameters are checked against the regressors' signatures now, not after loading data.
+        from .nn import NeuralNetRegressor
+        from .pce import PolynomialChaosRegressor
+
+        for table, cls in (("nn", NeuralNetRegressor), ("pce", PolynomialChaosRegressor)):
+            allowed = set(inspect.signature(cls).parameters) - {"log_features"}
+            check_keys(f"[{table}]", getattr(self, table), allowed)
+            try:
+                cls(**getattr(self, table))._validate_params()
+            except TypeError as exc:
+                raise InvalidParameterError(f"[{table}]: {exc}") from None
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form (what is logged and stored next to the models)."""
+
+        def plain(value: Any) -> Any:
+            if isinstance(value, tuple):
+                return [plain(v) for v in value]
+            if isinstance(value, Mapping):
+                return {k: plain(v) for k, v in value.items()}
+            return value
+
+        return plain(dataclasses.asdict(self))
+
+
+_TOP_KEYS = {f.name for f in dataclasses.fields(TrainingConfig)}
+
+
+def _sub(cls: type, where: str, table: Any) -> Any:
+    if not isinstance(table, Mapping):
+        raise InvalidParameterError(f"[{where}] must be a table; got {table!r}")
+    check_keys(f"[{where}]", table, {f.name for f in dataclasses.fields(cls)})
+    values = dict(table)
+    for f in dataclasses.fields(cls):
+        if f.name in values and isinstance(values[f.name], list):
+            values[f.name] = tuple(values[f.name])
+    return cls(**values)
+
+
+def config_from_dict(data: Mapping[str, Any]) -> TrainingConfig:
+    """Build a :class:`TrainingConfig` from a parsed TOML mapping; unknown keys are refused."""
+    check_keys("training config", data, _TOP_KEYS)
+    if "data" not in data:
+        raise InvalidParameterError("training config needs a [data] table with the dataset directory")
+    values: dict[str, Any] = {}
+    data_table = dict(data["data"]) if isinstance(data["data"], Mapping) else data["data"]
+    if isinstance(data_table, dict):
+        for key in ("inputs", "outputs", "log_inputs"):
+            if key in data_table:
+                data_table[key] = _tuple_of_str(f"data.{key}", data_table[key])
+    values["data"] = _sub(DataConfig, "data", data_table)
+    values["split"] = _sub(SplitConfig, "split", data.get("split", {}))
+    values["learning_curve"] = _sub(LearningCurveConfig, "learning_curve", data.get("learning_curve", {}))
+    values["tracking"] = _sub(TrackingConfig, "tracking", data.get("tracking", {}))
+    for table in ("nn", "pce"):
+        if not isinstance(data.get(table, {}), Mapping):
+            raise InvalidParameterError(f"[{table}] must be a table; got {data[table]!r}")
+        values[table] = dict(data.get(table, {}))
+    if "surrogates" in data:
+        values["surrogates"] = _tuple_of_str("surrogates", data["surrogates"])
+    for key in ("name", "output_dir"):
+        if key in data:
+            if not isinstance(data[key], str):
+                raise InvalidParameterError(f"{key} must be a string; got {data[key]!r}")
+            values[key] = data[key]
+    return TrainingConfig(**values)
+
+
+def load_config(path: str | os.PathLike) -> TrainingConfig:
+    """Read a TOML training configuration."""
+    path = Path(path)
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except FileNotFoundError:
+        raise InvalidParameterError(f"training config {path} does not exist") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InvalidParameterError(f"training config {path} is not valid TOML: {exc}") from None
+    return config_from_dict(data)

@@ -1,0 +1,71 @@
+"""Accuracy of a surrogate per output on held-out rows.
+
+For an output with true values y (n rows) and predictions ŷ:
+
+- ``r2``: coefficient of determination 1 − Σ(ŷ − y)² / Σ(y − ȳ)²;
+- ``nrmse``: RMSE / range, the range being max(y) − min(y) on the rows scored;
+- ``max_error``: max |ŷ − y| / range, the worst case relative to the same scale;
+- ``rmse``, ``max_abs_error``, ``range``: in the output's unit.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+
+from ..errors import InvalidParameterError
+
+COLUMNS = ("r2", "nrmse", "max_error", "rmse", "max_abs_error", "range")
+
+
+def score_outputs(true: pd.DataFrame, predicted: pd.DataFrame, outputs: Sequence[str]) -> pd.DataFrame:
+    """Per-output metrics (rows: outputs; columns: :data:`COLUMNS`) of ``predicted`` against ``true``."""
+    if len(true) != len(predicted):
+        raise InvalidParameterError(f"true and predicted must have the same rows; got {len(true)}, {len(predicted)}")
+    if len(true) < 2:
+        raise InvalidParameterError(f"need at least 2 rows to score; got {len(true)}")
+    rows = {}
+    for name in outputs:
+        y = np.asarray(true[name], dtype=float)
+        yhat = np.asarray(predicted[name], dtype=float)
+        error = yhat - y
+        span = float(np.ptp(y))
+        span = span if span > 0 else float(np.max(np.abs(y))) or 1.0  # a constant output: relative to |y|
+        ss_tot = float(np.sum((y - y.mean()) ** 2))
+        ss_res = float(np.sum(error**2))
+        rmse = float(np.sqrt(np.mean(error**2)))
+        max_abs = float(np.max(np.abs(error)))
+        rows[name] = {
+            "r2": 1.0 - ss_res / ss_tot if ss_tot > 0 else (1.0 if ss_res == 0 else -np.inf),
+            "nrmse": rmse / span,
+            "max_error": max_abs / span,
+            "rmse": rmse,
+            "max_abs_error": max_abs,
+            "range": span,
+        }
+    return pd.DataFrame.from_dict(rows, orient="index", columns=list(COLUMNS))
+
+
+def summary_score(table: pd.DataFrame) -> float:
+    """One number to rank surrogates: the worst R² over the outputs (higher is better)."""
+    return float(table["r2"].min())
+
+
+def format_table(tables: dict[str, pd.DataFrame]) -> str:
+    """Side-by-side text table of R², NRMSE and max error per output for each surrogate."""
+    names = list(tables)
+    outputs = list(next(iter(tables.values())).index)
+    width = max(len("output"), *(len(o) for o in outputs))
+    header = f"{'output':<{width}}"
+    for name in names:
+        header += f" | {name + ' R²':>12} {name + ' NRMSE':>11} {name + ' max err':>11}"
+    lines = [header, "-" * len(header)]
+    for output in outputs:
+        line = f"{output:<{width}}"
+        for name in names:
+            row = tables[name].loc[output]
+            line += f" | {row['r2']:>12.6f} {row['nrmse']:>11.2e} {row['max_error']:>11.2e}"
+        lines.append(line)
+    return "\n".join(lines)
