@@ -149,7 +149,10 @@ def wilson_interval(count: int, n: int, confidence: float = 0.95) -> tuple[float
     denom = 1.0 + z * z / n
     centre = (p + z * z / (2 * n)) / denom
     half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    return (max(0.0, centre - half), min(1.0, centre + half))
+    # At count = 0 (n) the bound is exactly 0 (1); rounding would leave ~1e-18 instead.
+    low = 0.0 if count == 0 else max(0.0, centre - half)
+    high = 1.0 if count == n else min(1.0, centre + half)
+    return (low, high)
 
 
 def event_probability(
