@@ -21,14 +21,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from hydrobearing.cli import main
 from hydrobearing.datasets import load, load_pressure
-from hydrobearing.datasets.cli import register
 from hydrobearing.datasets.design import design_inputs, unit_design
 from hydrobearing.datasets.evaluate import OUTPUT_COLUMNS, case_for_sample, evaluate_sample, flatten_result
 from hydrobearing.datasets.lock import LOCK_NAME, acquire, release
 from hydrobearing.datasets.runner import generate
 from hydrobearing.datasets.spec import Design, load_spec
-from hydrobearing.errors import DatasetError, HydrobearingError, InvalidParameterError, LoadCapacityError
+from hydrobearing.errors import DatasetError, InvalidParameterError, LoadCapacityError
 
 TESTS_DIR = Path(__file__).resolve().parent
 # The synthetic evaluator is deterministic and computed identically in every process, so results must
@@ -556,20 +556,6 @@ def test_same_inputs_and_outputs_on_a_dask_cluster(tmp_path):
 
 
 # ---------------------------------------------------------------------------------------------- CLI
-
-
-def main(argv: list[str]) -> int:
-    """The ``hydrobearing`` entry point restricted to this layer's commands (same error handling)."""
-    import argparse
-
-    parser = argparse.ArgumentParser(prog="hydrobearing")
-    register(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    try:
-        return int(args.func(args) or 0)
-    except HydrobearingError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
 
 
 def test_info_command_prints_counts_ranges_and_failures(tmp_path, capsys):

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..errors import DatasetError
+from ..errors import DatasetError, HydrobearingError
 from . import store
 from .design import design_inputs
 from .evaluate import (
@@ -427,12 +427,29 @@ def _new_metadata(spec: DatasetSpec) -> dict:
         "outputs": list(OUTPUT_COLUMNS),
         "units": {**{n: INPUT_UNITS[n] for n in spec.input_names}, **OUTPUT_UNITS},
         "geometry": base.get("bearing", {}).get("geometry"),
-        "grid": base.get("grid", {}),
-        "model": base.get("model", {}),
+        **_resolved_options(spec),
         "keep_pressure": spec.keep_pressure,
         "runs": [],
         "counts": {"ok": 0, "failed": 0, "done": 0},
         "complete": False,
+    }
+
+
+def _resolved_options(spec: DatasetSpec) -> dict:
+    """Grid and model options as the solver applies them (its defaults filled in)."""
+    import dataclasses
+
+    from ..case import load_case
+    from .evaluate import case_for_sample
+
+    base = spec.base
+    try:
+        case = load_case(case_for_sample(base, {i.name: i.low for i in spec.inputs}))
+    except HydrobearingError:  # a spec read without its corner checks: keep what it gives
+        return {"grid": base.get("grid", {}), "model": base.get("model", {})}
+    return {
+        "grid": {"n_theta": case.grid.n_theta, "n_z": case.grid.n_z},
+        "model": dataclasses.asdict(case.options),
     }
 
 
