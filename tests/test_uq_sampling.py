@@ -102,5 +102,5 @@ def test_correlation_of_normal_scores_is_imposed():
 
 def test_samples_outside_the_physical_range_refused():
     params = {"preload": {"distribution": "normal", "mean": 0.05, "std": 0.05}}
-    with pytest.raises(InvalidParameterError, match=r"samples of preload fall outside its valid range \[0, 1\]"):
+    with pytest.raises(InvalidParameterError, match=r"samples of preload fall outside its valid range \[0, 1\)"):
         sample_inputs(_spec(parameters=params))

@@ -28,6 +28,11 @@ def _pyplot():
     return plt
 
 
+def _space(fig) -> None:
+    # Fixed spacing: tight_layout renders the whole figure once more only to measure the labels.
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.1, top=0.94, wspace=0.35, hspace=0.6)
+
+
 def _grid(n: int) -> tuple[int, int]:
     cols = min(4, n)
     return (n + cols - 1) // cols, cols
@@ -50,7 +55,7 @@ def plot_convergence(outputs: pd.DataFrame, path: str | Path) -> Path:
     for ax in list(axes.flat)[outputs.shape[1] :]:
         ax.axis("off")
     axes.flat[0].legend(fontsize=7)
-    fig.tight_layout()
+    _space(fig)
     path = Path(path)
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -74,7 +79,7 @@ def plot_histograms(outputs: pd.DataFrame, path: str | Path, bins: int = 60) -> 
         ax.tick_params(labelsize=7)
     for ax in list(axes.flat)[outputs.shape[1] :]:
         ax.axis("off")
-    fig.tight_layout()
+    _space(fig)
     path = Path(path)
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -112,7 +117,7 @@ def plot_sobol(indices: list[SobolIndices], path: str | Path) -> Path:
     for ax in list(axes.flat)[len(outputs) :]:
         ax.axis("off")
     axes.flat[0].legend(fontsize=6)
-    fig.tight_layout()
+    _space(fig)
     path = Path(path)
     fig.savefig(path, dpi=110)
     plt.close(fig)

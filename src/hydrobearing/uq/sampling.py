@@ -74,9 +74,11 @@ def check_physical(samples: pd.DataFrame) -> None:
         bad = int(np.count_nonzero(lo_bad | hi_bad))
         if bad:
             unit = PARAMETERS[name]["unit"]
+            left = "[" if closed in ("both", "left") else "("
+            right = "]" if closed in ("both", "right") else ")"
             raise InvalidParameterError(
                 f"{bad} of {len(v)} samples of {name} fall outside its valid range "
-                f"[{low:g}, {high:g}] {unit}; use a truncnormal or uniform distribution inside it"
+                f"{left}{low:g}, {high:g}{right} {unit}; use a truncnormal or uniform distribution inside it"
             )
 
 
