@@ -17,13 +17,14 @@ b(v) = b_couette + b_fixed + v_x b_x + v_y b_y, and a velocity perturbation need
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 
 from .errors import ContactError
-from .film import couette_coefficient, film_coefficients
+from .film import reynolds_coefficients
 from .fluid import Fluid
 from .geometry.bearing import Bearing
 from .geometry.grooves import groove_pressure
@@ -93,6 +94,38 @@ def surfaces(
     return r_o, r_i
 
 
+_LOCATIONS = ("node", "theta_face", "z_face")
+
+
+@functools.lru_cache(maxsize=64)
+def _stator_on(bearing: Bearing, grid: Grid, where: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    # The stator does not move: an equilibrium iteration or a coefficient study evaluates it at the same
+    # points dozens of times, so it is memoized per (bearing, grid), both immutable; arrays are read-only.
+    # Returned: cos θ, sin θ, z − L/2 (broadcastable to the point set) and R_o on it.
+    theta = grid.theta_half if where == "theta_face" else grid.theta
+    z = grid.z_half if where == "z_face" else grid.z
+    t, zz = np.meshgrid(theta, z, indexing="ij")
+    r_o = np.ascontiguousarray(bearing.profile.surface(t, zz), dtype=float)
+    cos_t, sin_t = np.cos(theta)[:, None], np.sin(theta)[:, None]
+    dz = (z - 0.5 * bearing.length)[None, :]
+    for a in (cos_t, sin_t, dz, r_o):
+        a.setflags(write=False)
+    return cos_t, sin_t, dz, r_o
+
+
+def grid_surfaces(bearing: Bearing, position: RotorPosition, grid: Grid, where: str) -> tuple[np.ndarray, np.ndarray]:
+    """Stator and rotor surfaces R_o, R_θ (m) on the grid's nodes, θ-faces or z-faces (``where``).
+
+    Same branch-free rotor surface as :func:`~hydrobearing.geometry.rotor.rotor_surface`, from cached cos/sin.
+    """
+    cos_t, sin_t, dz, r_o = _stator_on(bearing, grid, where)
+    xc = position.x + position.tilt_x * dz
+    yc = position.y + position.tilt_y * dz
+    across = yc * cos_t - xc * sin_t
+    r_i = xc * cos_t + yc * sin_t + np.sqrt(bearing.rotor_radius**2 - across**2)
+    return r_o, r_i
+
+
 def _check_film(h: np.ndarray, theta: np.ndarray, z: np.ndarray, where: str) -> None:
     if not np.all(np.isfinite(h)) or h.min() <= 0.0:
         k = int(np.nanargmin(np.where(np.isfinite(h), h, -np.inf)))
@@ -101,6 +134,67 @@ def _check_film(h: np.ndarray, theta: np.ndarray, z: np.ndarray, where: str) -> 
             f"film thickness must be > 0 everywhere (the rotor touches the stator); got "
             f"{h.flat[k]:.4g} m at theta = {np.degrees(theta[j]):.1f} deg, z = {z[i]:.4g} m ({where})"
         )
+
+
+@dataclass(frozen=True, eq=False)
+class FaceCoefficients:
+    """Stencil coefficients at the faces (arrays (n_theta, n_z) unless noted).
+
+    g_theta : conductance −C1/Δθ² between nodes (j, i) and (j+1, i); g_z : −C2/Δz² between (j, i) and (j, i+1),
+    (n_theta, n_z − 1); c0 : C0 at the θ-faces; rotor : R_θ at the θ-faces (for the squeeze term).
+    """
+
+    g_theta: np.ndarray
+    g_z: np.ndarray
+    c0: np.ndarray
+    rotor: np.ndarray
+
+
+def face_coefficients(
+    bearing: Bearing,
+    position: RotorPosition,
+    fluid: Fluid,
+    grid: Grid,
+    speed: float,
+    options: ModelOptions = ModelOptions(),
+    rotor_shift: tuple[np.ndarray, np.ndarray] | None = None,
+) -> FaceCoefficients:
+    """Face coefficients for the rotor at ``position``. ``rotor_shift`` adds (ΔR_θ at θ-faces, at z-faces), m —
+    used to differentiate the coefficients with respect to the rotor surface. Raises ContactError if h ≤ 0."""
+    # θ-faces (j+½, i) and z-faces (j, i+½); the surfaces are analytic, so they are evaluated there directly.
+    ro_t, ri_t = grid_surfaces(bearing, position, grid, "theta_face")
+    ro_z, ri_z = grid_surfaces(bearing, position, grid, "z_face")
+    if rotor_shift is not None:
+        ri_t, ri_z = ri_t + rotor_shift[0], ri_z + rotor_shift[1]
+    _check_film(ro_t - ri_t, grid.theta_half, grid.z, "face")
+    _check_film(ro_z - ri_z, grid.theta, grid.z_half, "face")
+    surface_speed = speed * bearing.rotor_radius
+    c0, c1, _ = reynolds_coefficients(ro_t, ri_t, fluid.viscosity, surface_speed, options.film)
+    _, _, c2 = reynolds_coefficients(ro_z, ri_z, fluid.viscosity, 0.0, options.film)
+    return FaceCoefficients(-c1 / grid.dtheta**2, -c2 / grid.dz**2, c0, ri_t)
+
+
+def stencil_residual(
+    faces: FaceCoefficients, pressure: np.ndarray, grid: Grid, velocity: tuple[float, float] = (0.0, 0.0)
+) -> np.ndarray:
+    """A p − b of the discrete equation at every node, (n_theta, n_z), for a full field ``pressure`` (Pa).
+
+    Meaningful on the unknown rows only (interior planes outside grooves). Linear in the face coefficients, so
+    applied to coefficient *derivatives* it gives the derivative of the residual.
+    """
+    p = np.asarray(pressure, float)
+    gt, gz = faces.g_theta, faces.g_z
+    out = np.zeros_like(p)
+    flux_t = gt * (np.roll(p, -1, axis=0) - p)  # east face of node j
+    out -= flux_t - np.roll(flux_t, 1, axis=0)
+    flux_z = gz * (p[:, 1:] - p[:, :-1])  # (n_t, n_z-1): face i+½
+    out[:, 1:-1] -= flux_z[:, 1:] - flux_z[:, :-1]
+    c0 = faces.c0
+    vx, vy = velocity
+    if vx or vy:
+        c0 = c0 + faces.rotor * (vx * np.sin(grid.theta_half) - vy * np.cos(grid.theta_half))[:, None]
+    out -= (c0 - np.roll(c0, 1, axis=0)) / grid.dtheta
+    return out
 
 
 def assemble(
@@ -117,23 +211,12 @@ def assemble(
     """
     n_t, n_z = grid.shape
     theta, z = grid.theta, grid.z
-    surface_speed = speed * bearing.rotor_radius
 
-    r_o, r_i = surfaces(bearing, position, theta, z)
+    r_o, r_i = grid_surfaces(bearing, position, grid, "node")
     h = r_o - r_i
     _check_film(h, theta, z, "node")
-
-    # θ-faces (j+½, i) and z-faces (j, i+½); the surfaces are analytic, so they are evaluated there directly.
-    ro_t, ri_t = surfaces(bearing, position, grid.theta_half, z)
-    _check_film(ro_t - ri_t, grid.theta_half, z, "face")
-    ro_z, ri_z = surfaces(bearing, position, theta, grid.z_half)
-    _check_film(ro_z - ri_z, theta, grid.z_half, "face")
-
-    c1, _ = film_coefficients(ro_t, ri_t, fluid.viscosity, options.film)
-    _, c2 = film_coefficients(ro_z, ri_z, fluid.viscosity, options.film)
-    c0 = couette_coefficient(ro_t, ri_t, surface_speed, options.film)
-    gt = -c1 / grid.dtheta**2  # (n_t, n_z): conductance between (j, i) and (j+1, i)
-    gz = -c2 / grid.dz**2  # (n_t, n_z-1): between (j, i) and (j, i+1)
+    faces = face_coefficients(bearing, position, fluid, grid, speed, options)
+    gt, gz, c0, ri_t = faces.g_theta, faces.g_z, faces.c0, faces.rotor
 
     # Which nodes are unknown: not on an end plane, not inside a groove.
     fixed = np.zeros((n_t, n_z))

@@ -18,7 +18,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ._checks import check_finite, check_int, check_positive, check_range
-from .assembly import surfaces
+from .assembly import grid_surfaces
 from .errors import ContactError, LoadCapacityError
 from .fluid import Fluid
 from .geometry.bearing import Bearing
@@ -95,7 +95,7 @@ def load_vector(load: float, load_angle: float = -math.pi / 2) -> np.ndarray:
 
 
 def _film_at(bearing: Bearing, grid: Grid, position: RotorPosition) -> float:
-    r_o, r_i = surfaces(bearing, position, grid.theta, grid.z)
+    r_o, r_i = grid_surfaces(bearing, position, grid, "node")
     return float(np.min(r_o - r_i))
 
 
@@ -110,7 +110,7 @@ def _max_eccentricity_along(bearing: Bearing, grid: Grid, direction: np.ndarray)
 
     if ok(hi):
         return hi
-    for _ in range(40):
+    for _ in range(14):  # 3F / 2^14 ~ 2e-4 F: fine enough for a start
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if ok(mid) else (lo, mid)
     return lo
@@ -123,8 +123,12 @@ def initial_guess(bearing: Bearing, fluid: Fluid, grid: Grid, speed: float, load
     half-Sommerfeld long-bearing capacities (each exact in its limit), solved for ε; the attitude angle is the
     short-bearing one. Only a start: Newton corrects it.
     """
-    radius, c, length = bearing.rotor_radius, bearing.clearance, bearing.length
+    radius, length = bearing.rotor_radius, bearing.length
     mu, w = fluid.viscosity, float(np.linalg.norm(load))
+    load_dir = load / w
+    # The clearance that matters is the gap along the load: (1 − m) F for an elliptical bore, more than F
+    # for a worn one. Measured on the paper's elliptical case (m = 0.4) this saves 2–3 Newton iterations.
+    c = min(max(_max_eccentricity_along(bearing, grid, load_dir), 0.05 * bearing.clearance), 3 * bearing.clearance)
 
     def capacity(eps: float) -> float:
         short = (
@@ -145,7 +149,6 @@ def initial_guess(bearing: Bearing, fluid: Fluid, grid: Grid, speed: float, load
     eps_max = 0.95
     eps = eps_max if capacity(eps_max) < w else brentq(lambda e: capacity(e) - w, 1e-9, eps_max)
     phi = math.atan2(math.pi * math.sqrt(1 - eps**2), 4 * eps)
-    load_dir = load / w
     # Rotate the load direction by φ in the direction of rotation (CCW).
     direction = np.array(
         [

@@ -63,6 +63,7 @@ __all__ = [
     "couette_coefficient",
     "film_coefficients",
     "film_thickness",
+    "reynolds_coefficients",
     "squeeze_coefficient",
 ]
 
@@ -93,6 +94,15 @@ def _horner(coefficients: np.ndarray, x: np.ndarray) -> np.ndarray:
     return out
 
 
+def _terms_needed(u2_max: float) -> int:
+    """Series terms for ~1e-17 relative truncation at the largest u² (all terms share one sign, so the
+    first omitted term bounds the error). Bearings have u ~ h / 2R ~ 1e-3, where 3 terms suffice; the
+    full _N_TERMS are kept for u up to _SERIES_U_MAX."""
+    if u2_max <= 0.0:
+        return 1
+    return int(min(_N_TERMS, max(1, np.ceil(np.log(1e-17) / np.log(u2_max)))))
+
+
 def _defects(r_o: np.ndarray, r_i: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Return ``u``, ``D / u^3``, ``E / u^3`` and ``artanh(u) / u`` (module docstring), accurately.
 
@@ -110,9 +120,10 @@ def _defects(r_o: np.ndarray, r_i: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
         d_closed = ((1.0 - u2) * a - u) / u3
         e_closed = ((1.0 + u2) * a - u) / u3
         a_closed = a / u
-    d_scaled = np.where(small, _horner(_D_SERIES, u2), d_closed)
-    e_scaled = np.where(small, _horner(_E_SERIES, u2), e_closed)
-    a_scaled = np.where(small, _horner(_A_SERIES, u2), a_closed)
+    n = _terms_needed(float(np.max(u2, where=small, initial=0.0)))
+    d_scaled = np.where(small, _horner(_D_SERIES[:n], u2), d_closed)
+    e_scaled = np.where(small, _horner(_E_SERIES[:n], u2), e_closed)
+    a_scaled = np.where(small, _horner(_A_SERIES[: n + 1], u2), a_closed)
     return u, d_scaled, e_scaled, a_scaled
 
 
@@ -164,11 +175,23 @@ def film_coefficients(
     InvalidParameterError
         If ``model`` is not one of ``FILM_MODELS``.
     """
+    _, c1, c2 = reynolds_coefficients(r_o, r_i, viscosity, 0.0, model)
+    return c1, c2
+
+
+def reynolds_coefficients(
+    r_o: ArrayLike, r_i: ArrayLike, viscosity: ArrayLike, surface_speed: ArrayLike, model: str = "curved"
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(C0, C1, C2) in one pass (the shared series are evaluated once); see :func:`film_coefficients` and
+    :func:`couette_coefficient` for units and signs."""
     check_choice("model", model, FILM_MODELS)
-    r_o, r_i, mu = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (r_o, r_i, viscosity)))
+    r_o, r_i, mu, speed = np.broadcast_arrays(
+        *(np.asarray(v, dtype=float) for v in (r_o, r_i, viscosity, surface_speed))
+    )
     if model == "classical":
-        h3 = (r_o - r_i) ** 3
-        return -h3 / (12.0 * mu * r_i), -r_i * h3 / (12.0 * mu)
+        h = r_o - r_i
+        h3 = h**3
+        return -0.5 * speed * h, -h3 / (12.0 * mu * r_i), -r_i * h3 / (12.0 * mu)
     u, d_scaled, e_scaled, a_scaled = _defects(r_o, r_i)
     u2, u3 = u * u, u * u * u
     w = 1.0 - u
@@ -177,12 +200,12 @@ def film_coefficients(
     g = 8.0 * u3 * e_scaled / (w**4 * a_scaled)
     c1 = r_i**2 / (4.0 * mu) * f
     c2 = -(r_i**4) / (16.0 * mu) * g
-    return c1, c2
+    # q = A + E / (2u) = u (a + u e / 2): both terms positive, no cancellation.
+    c0 = -speed * r_i * (u * (a_scaled + 0.5 * u * e_scaled))
+    return c0, c1, c2
 
 
-def couette_coefficient(
-    r_o: ArrayLike, r_i: ArrayLike, surface_speed: ArrayLike, model: str = "curved"
-) -> np.ndarray:
+def couette_coefficient(r_o: ArrayLike, r_i: ArrayLike, surface_speed: ArrayLike, model: str = "curved") -> np.ndarray:
     """Shear-flow coefficient C0 of the Reynolds equation, without the squeeze term.
 
     Parameters
@@ -208,14 +231,8 @@ def couette_coefficient(
     InvalidParameterError
         If ``model`` is not one of ``FILM_MODELS``.
     """
-    check_choice("model", model, FILM_MODELS)
-    r_o, r_i, speed = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (r_o, r_i, surface_speed)))
-    if model == "classical":
-        return -0.5 * speed * (r_o - r_i)
-    u, _, e_scaled, a_scaled = _defects(r_o, r_i)
-    # q = A + E / (2u) = u (a + u e / 2): both terms positive, no cancellation.
-    q = u * (a_scaled + 0.5 * u * e_scaled)
-    return -speed * r_i * q
+    c0, _, _ = reynolds_coefficients(r_o, r_i, 1.0, surface_speed, model)
+    return c0
 
 
 def squeeze_coefficient(theta: ArrayLike, r_i: ArrayLike, velocity: Sequence[float]) -> np.ndarray:

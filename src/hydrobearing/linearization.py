@@ -3,10 +3,13 @@
 With r(p; q, q̇) = A(q) p − b(q, q̇) = 0 on the unknowns solved at the base state (the film region, with the
 cavitated set held fixed for Reynolds cavitation), the pressure sensitivities solve
 A ∂p/∂q_k = −∂r/∂q_k and A ∂p/∂q̇_k = ∂b/∂q̇_k. A is the matrix already factorized for the base solution,
-so each sensitivity costs one triangular solve; ∂r/∂q_k is a central difference of the *assembly* (the
-residual of the base pressure in the operator at q ± δ e_k: two vectorized assemblies, no factorization),
-and ∂b/∂q̇ is exact (the squeeze term is linear in q̇). The force sensitivity is the closed-form gradient of
-the force quadrature (:mod:`hydrobearing.quadrature`) applied to ∂p.
+so each sensitivity costs one triangular solve. The operator depends on q only through the rotor surface
+R_θ, so ∂r/∂q_k = Σ (∂r/∂coefficients)(∂coefficients/∂R_θ)(∂R_θ/∂q_k): ∂R_θ/∂q_k is analytic
+(:func:`~hydrobearing.geometry.rotor.rotor_surface_gradient`), the coefficient derivative a central difference
+in R_θ of the film functions (two evaluations, shared by both directions), and the residual is linear in the
+coefficients (:func:`~hydrobearing.assembly.stencil_residual`) — no assembly of a sparse matrix, no
+factorization. ∂b/∂q̇ is exact (the squeeze term is linear in q̇). The force sensitivity is the closed-form
+gradient of the force quadrature (:mod:`hydrobearing.quadrature`) applied to ∂p.
 """
 
 from __future__ import annotations
@@ -15,14 +18,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .assembly import assemble
+from .assembly import FaceCoefficients, face_coefficients, stencil_residual
+from .geometry.rotor import rotor_surface_gradient
 from .pressure import PressureSolution
 from .quadrature import load_force_gradient
 
-#: Position step of the assembly difference, as a fraction of the clearance. The residual is smooth in q
-#: (analytic surfaces), so the central difference error ~ δ² is far below the solver's discretization error,
-#: and δ = 1e-6 F keeps rounding (~1e-16 / 1e-6 relative) negligible too.
-POSITION_STEP = 1e-6
+#: Step of the central difference in R_θ, as a fraction of the clearance. The film functions are smooth
+#: (analytic in h), so the truncation error ~ (δ/h)² ~ 1e-12 is far below the discretization error, while the
+#: rounding error ~ 1e-16 R / δ ~ 1e-8 relative stays small too (measured: K agrees with a central
+#: difference of the full nonlinear force to ~1e-9).
+SURFACE_STEP = 1e-5
 
 
 @dataclass(frozen=True, eq=False)
@@ -42,32 +47,48 @@ def _force_of_free(gradient: np.ndarray, solution: PressureSolution, dp_free: np
     return gradient.reshape(2, -1) @ full
 
 
+def _scaled(
+    faces_plus: FaceCoefficients, faces_minus: FaceCoefficients, step: float, dt: np.ndarray, dz: np.ndarray
+) -> FaceCoefficients:
+    """Coefficient derivative along a rotor-surface direction (ΔR_θ = dt at θ-faces, dz at z-faces)."""
+    inv = 1.0 / (2.0 * step)
+    return FaceCoefficients(
+        (faces_plus.g_theta - faces_minus.g_theta) * inv * dt,
+        (faces_plus.g_z - faces_minus.g_z) * inv * dz,
+        (faces_plus.c0 - faces_minus.c0) * inv * dt,
+        dt,
+    )
+
+
 def force_sensitivity(solution: PressureSolution, velocity: bool = True) -> ForceSensitivity:
     """Derivatives of the film force with respect to the rotor-centre position and (optionally) velocity."""
-    bearing, grid = solution.bearing, solution.grid
-    step = POSITION_STEP * bearing.clearance
+    bearing, grid, pos = solution.bearing, solution.grid, solution.position
+    op = solution.operator
+    step = SURFACE_STEP * bearing.clearance
+    args = (bearing, pos, solution.fluid, grid, solution.speed, solution.options)
+    shift_t = np.full(grid.shape, step)
+    shift_z = np.full((grid.n_theta, grid.n_z - 1), step)
+    plus = face_coefficients(*args, rotor_shift=(shift_t, shift_z))
+    minus = face_coefficients(*args, rotor_shift=(-shift_t, -shift_z))
+    t_grad = rotor_surface_gradient(
+        grid.theta_half[:, None], grid.z[None, :], pos, bearing.rotor_radius, bearing.length
+    )
+    z_grad = rotor_surface_gradient(
+        grid.theta[:, None], grid.z_half[None, :], pos, bearing.rotor_radius, bearing.length
+    )
     base = solution.raw_pressure
     gradient = load_force_gradient(base - solution.options.p_cav, grid, bearing.rotor_radius)
+    unknown = op.free >= 0
     dfdq = np.empty((2, 2))
     for k in range(2):
-        shift = (step, 0.0) if k == 0 else (0.0, step)
-        ops = [
-            assemble(
-                bearing,
-                solution.position.moved(sign * shift[0], sign * shift[1]),
-                solution.fluid,
-                grid,
-                solution.speed,
-                solution.options,
-            )
-            for sign in (1.0, -1.0)
-        ]
-        dr = (ops[0].residual(base, solution.velocity) - ops[1].residual(base, solution.velocity)) / (2 * step)
+        derivative = _scaled(
+            plus, minus, step, np.broadcast_to(t_grad[k], grid.shape), np.broadcast_to(z_grad[k], shift_z.shape)
+        )
+        dr = stencil_residual(derivative, base, grid, solution.velocity).ravel()[unknown]
         dfdq[:, k] = _force_of_free(gradient, solution, solution.solve_linear(-dr))
     solves = 2
     dfdv = None
     if velocity:
-        op = solution.operator
         dfdv = np.empty((2, 2))
         for k, part in enumerate((op.rhs_squeeze_x, op.rhs_squeeze_y)):
             dfdv[:, k] = _force_of_free(gradient, solution, solution.solve_linear(part))

@@ -47,28 +47,19 @@ def _segments(q: np.ndarray, c: np.ndarray):
     return val, d0, d1
 
 
-def positive_part_integral(q: np.ndarray, weight: np.ndarray, grid: Grid) -> float:
-    """∫∫ max(q, 0) · weight dθ dz for nodal fields (n_theta, n_z) (see module docstring)."""
-    val, _, _ = _segments(np.asarray(q, float), np.broadcast_to(weight, np.shape(q)))
-    return float(val.sum(axis=0) @ grid.z_weights * grid.dtheta)
-
-
-def positive_part_gradient(q: np.ndarray, weight: np.ndarray, grid: Grid) -> np.ndarray:
-    """∂/∂q_{j,i} of :func:`positive_part_integral`, shape (n_theta, n_z)."""
-    _, d0, d1 = _segments(np.asarray(q, float), np.broadcast_to(weight, np.shape(q)))
-    # Node j receives d0 of segment j and d1 of segment j−1.
-    return (d0 + np.roll(d1, 1, axis=0)) * grid.z_weights[None, :] * grid.dtheta
+def _weights(grid: Grid) -> np.ndarray:
+    """(cos θ, sin θ) on the grid, (2, n_theta, 1)."""
+    return np.stack([np.cos(grid.theta), np.sin(grid.theta)])[:, :, None]
 
 
 def load_force(q: np.ndarray, grid: Grid, rotor_radius: float) -> np.ndarray:
     """Film force (fx, fy) = −R_i ∫∫ max(q, 0) (cos θ, sin θ) dθ dz, N, for q = p − p_cav (n_theta, n_z)."""
-    cos_t = np.broadcast_to(np.cos(grid.theta)[:, None], grid.shape)
-    sin_t = np.broadcast_to(np.sin(grid.theta)[:, None], grid.shape)
-    return -rotor_radius * np.array([positive_part_integral(q, cos_t, grid), positive_part_integral(q, sin_t, grid)])
+    val, _, _ = _segments(np.asarray(q, float), _weights(grid))
+    return -rotor_radius * (val.sum(axis=1) @ grid.z_weights) * grid.dtheta
 
 
 def load_force_gradient(q: np.ndarray, grid: Grid, rotor_radius: float) -> np.ndarray:
     """∂(fx, fy)/∂q, shape (2, n_theta, n_z), N/Pa."""
-    cos_t = np.broadcast_to(np.cos(grid.theta)[:, None], grid.shape)
-    sin_t = np.broadcast_to(np.sin(grid.theta)[:, None], grid.shape)
-    return -rotor_radius * np.stack([positive_part_gradient(q, cos_t, grid), positive_part_gradient(q, sin_t, grid)])
+    _, d0, d1 = _segments(np.asarray(q, float), _weights(grid))
+    # Node j receives d0 of segment j and d1 of segment j−1.
+    return -rotor_radius * (d0 + np.roll(d1, 1, axis=-2)) * grid.z_weights * grid.dtheta

@@ -3,7 +3,7 @@
 from .bearing import Bearing
 from .grooves import Groove, groove_pressure
 from .profiles import Composite, Cylindrical, Elliptical, Profile, UserProfile, Worn, make_profile
-from .rotor import RotorPosition, rotor_surface
+from .rotor import RotorPosition, rotor_surface, rotor_surface_gradient
 
 __all__ = [
     "Bearing",
@@ -18,4 +18,5 @@ __all__ = [
     "groove_pressure",
     "make_profile",
     "rotor_surface",
+    "rotor_surface_gradient",
 ]

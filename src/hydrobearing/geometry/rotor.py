@@ -62,3 +62,19 @@ def rotor_surface(
     along = xc * c + yc * s
     across = yc * c - xc * s
     return along + np.sqrt(rotor_radius**2 - across**2)
+
+
+def rotor_surface_gradient(
+    theta: np.ndarray, z: np.ndarray, position: RotorPosition, rotor_radius: float, length: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """∂R_θ/∂x and ∂R_θ/∂y (dimensionless) for a rigid shift of the rotor centre, on broadcast θ, z.
+
+    From the branch-free form: ∂/∂x = cos θ + a sin θ / √(R_i² − a²), ∂/∂y = sin θ − a cos θ / √(R_i² − a²),
+    with a = y_c cos θ − x_c sin θ.
+    """
+    theta = np.asarray(theta, float)
+    xc, yc = position.centre(z, length)
+    c, s = np.cos(theta), np.sin(theta)
+    across = yc * c - xc * s
+    ratio = across / np.sqrt(rotor_radius**2 - across**2)
+    return c + ratio * s, s - ratio * c
