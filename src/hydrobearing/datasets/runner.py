@@ -274,11 +274,20 @@ class _Run:
 
             return executor, close
         self.n_workers = workers or os.cpu_count() or 1
+        if self.n_workers == 1:
+            # One worker gains nothing from a pool but its start-up and the pickling of every chunk.
+            self.executor_name = "in-process"
+            return _InlineExecutor(), lambda: None
         self.executor_name = "process-pool"
         # forkserver: workers start from a clean process, not a fork of one that may run threads (the
-        # progress bar's, a Dask client's); fork with threads can deadlock.
-        method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
-        pool = ProcessPoolExecutor(max_workers=self.n_workers, mp_context=multiprocessing.get_context(method))
+        # progress bar's, a Dask client's); fork with threads can deadlock. The server imports the solver
+        # once, so each worker forks with it loaded.
+        if "forkserver" in multiprocessing.get_all_start_methods():
+            context = multiprocessing.get_context("forkserver")
+            context.set_forkserver_preload(["hydrobearing.datasets.evaluate", "hydrobearing.case"])
+        else:  # pragma: no cover - Windows
+            context = multiprocessing.get_context("spawn")
+        pool = ProcessPoolExecutor(max_workers=self.n_workers, mp_context=context)
         return pool, lambda: pool.shutdown(wait=True, cancel_futures=True)
 
     def _submit(self, executor: Executor, queue: Any, pending: dict) -> bool:
@@ -318,6 +327,18 @@ class _Run:
         self.failed += len(result.rows) - n_ok
         self.solve_time += sum(row["solve_time"] for row in result.rows)
         self._rss[result.worker] = max(self._rss.get(result.worker, 0), result.peak_rss)
+
+
+class _InlineExecutor(Executor):
+    """Runs each submitted call at once, in this process (``workers=1``)."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future: Future = Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except Exception as exc:
+            future.set_exception(exc)
+        return future
 
 
 def _progress_bar(total: int, initial: int, enabled: bool) -> Any:
