@@ -18,32 +18,44 @@ import numpy as np
 from .grid import Grid
 
 
-def _segments(q: np.ndarray, c: np.ndarray):
-    """Per θ-segment (j, j+1): integral of the positive part over a unit segment and its partials."""
-    q0, q1 = q, np.roll(q, -1, axis=-2)
-    c0, c1 = c, np.roll(c, -1, axis=-2)
-    dc = c1 - c0
+def _segments(q: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per θ-segment (j, j+1): integral of the positive part over a unit segment and its partials.
+
+    q : (n_theta, n_z); c : weights (k, n_theta, n_z) — several weights share the segment geometry.
+    Returns arrays (k, n_theta, n_z): value, ∂/∂q_j, ∂/∂q_{j+1}.
+    """
+    q0, q1 = q, np.roll(q, -1, axis=0)
+    c0 = np.broadcast_to(c, (c.shape[0], *q.shape))
+    c1 = np.roll(c0, -1, axis=1)
     both = (q0 >= 0) & (q1 >= 0)
     val = np.where(both, (2 * q0 * c0 + q0 * c1 + q1 * c0 + 2 * q1 * c1) / 6.0, 0.0)
     d0 = np.where(both, (2 * c0 + c1) / 6.0, 0.0)
     d1 = np.where(both, (c0 + 2 * c1) / 6.0, 0.0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        # q0 > 0 > q1: positive on [0, u], u = q0 / (q0 − q1); ∫ q0 (1 − s/u)(c0 + dc s) ds = q0 (u c0/2 + dc u²/6)
-        down = (q0 > 0) & (q1 < 0)
-        den = q0 - q1
-        u = q0 / den
-        g = c0 / 2 + dc * u / 3
-        val = np.where(down, q0 * (u * c0 / 2 + dc * u**2 / 6), val)
-        d0 = np.where(down, u * c0 / 2 + dc * u**2 / 6 + q0 * g * (-q1 / den**2), d0)
-        d1 = np.where(down, q0 * g * (q0 / den**2), d1)
-        # q0 < 0 < q1: mirror image, positive on [1 − v, 1], v = q1 / (q1 − q0), weights reversed.
-        up = (q0 < 0) & (q1 > 0)
-        den = q1 - q0
-        v = q1 / den
-        g = c1 / 2 - dc * v / 3
-        val = np.where(up, q1 * (v * c1 / 2 - dc * v**2 / 6), val)
-        d1 = np.where(up, v * c1 / 2 - dc * v**2 / 6 + q1 * g * (-q0 / den**2), d1)
-        d0 = np.where(up, q1 * g * (q1 / den**2), d0)
+    # Segments crossing zero are few (about two per axial line): handled by index.
+    # q0 > 0 > q1: positive on [0, u], u = q0 / (q0 − q1); ∫ q0 (1 − s/u)(c0 + dc s) ds = q0 (u c0/2 + dc u²/6).
+    j, i = np.nonzero((q0 > 0) & (q1 < 0))
+    if j.size:
+        a, b = q0[j, i], q1[j, i]
+        w0, w1 = c0[:, j, i], c1[:, j, i]
+        den = a - b
+        u = a / den
+        dc = w1 - w0
+        g = w0 / 2 + dc * u / 3
+        val[:, j, i] = a * (u * w0 / 2 + dc * u**2 / 6)
+        d0[:, j, i] = u * w0 / 2 + dc * u**2 / 6 + a * g * (-b / den**2)
+        d1[:, j, i] = a * g * (a / den**2)
+    # q0 < 0 < q1: the mirror image, positive on [1 − v, 1], v = q1 / (q1 − q0).
+    j, i = np.nonzero((q0 < 0) & (q1 > 0))
+    if j.size:
+        a, b = q0[j, i], q1[j, i]
+        w0, w1 = c0[:, j, i], c1[:, j, i]
+        den = b - a
+        v = b / den
+        dc = w1 - w0
+        g = w1 / 2 - dc * v / 3
+        val[:, j, i] = b * (v * w1 / 2 - dc * v**2 / 6)
+        d1[:, j, i] = v * w1 / 2 - dc * v**2 / 6 + b * g * (-a / den**2)
+        d0[:, j, i] = b * g * (b / den**2)
     return val, d0, d1
 
 
