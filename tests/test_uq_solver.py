@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hydrobearing.uq import SolverEvaluator, SurrogateEvaluator, compare_evaluators, sample_inputs, spec_from_dict
+from hydrobearing.uq import SolverEvaluator, SurrogateEvaluator, compare_with_solver, sample_inputs, spec_from_dict
 from hydrobearing.uq.sampling import unit_samples
 
 # The paper's comparison bearing, elliptical m = 0.4, on a coarse grid: the surrogate is checked
@@ -117,10 +117,8 @@ def test_surrogate_monte_carlo_matches_solver_monte_carlo():
     rmse = {o: float(np.sqrt(np.mean((pred[o] - ev_test.outputs[o]) ** 2))) for o in OUTPUTS}
 
     spec = _spec(kind="surrogate", n=N_STUDY)
-    samples = sample_inputs(spec)
-    surrogate = SurrogateEvaluator(model, spec)(samples)
-    reference = solver(samples)
-    cmp = compare_evaluators(reference, surrogate, {o: TOLERANCE_FACTOR * rmse[o] for o in OUTPUTS})
+    tolerances = {o: TOLERANCE_FACTOR * rmse[o] for o in OUTPUTS}
+    cmp = compare_with_solver(spec, SurrogateEvaluator(model, spec), tolerances, n_samples=N_STUDY, workers=2)
     print(cmp.table.to_string(), f"wall-time ratio {cmp.wall_time_ratio:.3g}")
     assert cmp.passed, cmp.table.to_string()
     # The check must be able to fail: the spread of kxx is many test RMSEs wide.

@@ -10,7 +10,7 @@ Modules (each imports only those above it):
 - ``sobol``: Saltelli/Jansen Monte Carlo indices, indices from PCE coefficients
 - ``export``: coefficients per speed for ROSS's ``ST_BearingElement``
 - ``plots``: convergence, histograms, Sobol bars (PNG)
-- ``study``: :func:`run_uq`, :func:`write_report`, :func:`compare_evaluators`
+- ``study``: :func:`run_uq`, :func:`write_report`, :func:`compare_evaluators`, :func:`compare_with_solver`
 
 Typical use::
 
@@ -27,7 +27,15 @@ from .montecarlo import OutputStatistics, Probability, output_statistics, runnin
 from .sampling import sample_inputs
 from .sobol import SobolIndices, pce_fit_indices, pce_indices, saltelli_indices
 from .spec import UQSpec, load_spec, spec_from_dict
-from .study import Comparison, UQResult, compare_evaluators, log_study, run_uq, write_report
+from .study import (
+    Comparison,
+    UQResult,
+    compare_evaluators,
+    compare_with_solver,
+    log_study,
+    run_uq,
+    write_report,
+)
 
 __all__ = [
     "Comparison",
@@ -41,6 +49,7 @@ __all__ = [
     "UQResult",
     "UQSpec",
     "compare_evaluators",
+    "compare_with_solver",
     "load_ross_export",
     "load_spec",
     "log_study",

@@ -66,5 +66,8 @@ def _run(args: argparse.Namespace) -> int:
         print(f"note: {note}")
     print(f"report: {result.report_dir}")
     if result.run_id:
-        print(f"MLflow run {result.run_id}; browse with: mlflow ui --backend-store-uri <tracking URI> --host 127.0.0.1")
+        from ..tracking import resolve_tracking_uri
+
+        uri = resolve_tracking_uri(args.tracking_uri or spec.tracking.uri)
+        print(f"MLflow run {result.run_id}; browse it with: mlflow ui --backend-store-uri {uri} --host 127.0.0.1")
     return 0

@@ -126,7 +126,7 @@ class SurrogateEvaluator:
             raise InvalidParameterError(f"the surrogate does not predict {', '.join(missing)}")
         outputs = pred[cols].astype(float).reset_index(drop=True)
         failed = ~np.isfinite(outputs.to_numpy()).all(axis=1)
-        reasons = tuple("non-finite prediction" if f else "" for f in failed)
+        reasons = tuple("non-finite prediction" if f else "" for f in failed) if failed.any() else ("",) * len(failed)
         return Evaluation(
             outputs=outputs,
             inputs=inputs.reset_index(drop=True),

@@ -492,3 +492,34 @@ def compare_evaluators(reference: Evaluation, candidate: Evaluation, tolerances:
             }
         )
     return Comparison(pd.DataFrame(rows), reference.wall_time, candidate.wall_time)
+
+
+def compare_with_solver(
+    spec: UQSpec,
+    surrogate: SurrogateEvaluator,
+    tolerances: Mapping[str, float],
+    n_samples: int = 256,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+) -> Comparison:
+    """Surrogate Monte Carlo against solver Monte Carlo on the study's first ``n_samples`` samples.
+
+    Parameters
+    ----------
+    spec : UQSpec
+        The study (its base case is what the solver runs; it must match the surrogate's dataset).
+    surrogate : SurrogateEvaluator
+    tolerances : mapping
+        Output -> allowed difference of mean and of std, in the output's unit: the surrogate's measured
+        test RMSE (see :func:`compare_evaluators` for why that bound applies).
+    n_samples : int
+        Solver samples (each a full equilibrium + coefficient solve).
+    """
+    from .evaluators import SolverEvaluator
+
+    samples = sample_inputs(spec).iloc[:n_samples]
+    candidate = surrogate(samples)
+    full = candidate.inputs[[c for c in candidate.inputs.columns if c in samples.columns]]
+    reference = SolverEvaluator(spec, workers=workers, scheduler=scheduler)(full)
+    return compare_evaluators(reference, candidate, tolerances)
