@@ -165,23 +165,37 @@ def film_thickness_profile(result: Any, path: str | Path) -> Path:
     return _save(fig, path)
 
 
-def bearing_outlines(result: Any, path: str | Path) -> Path:
-    """Bore and rotor outlines at mid-length, radial deviations from the rotor radius exaggerated.
+def outline_radii(result: Any, samples: int = OUTLINE_SAMPLES) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Display radii of the bore and rotor outlines at mid-length, deviations exaggerated.
 
-    A radius r is drawn at 1 + k (r − R_i) / R_i with k = OUTLINE_CLEARANCE_FRACTION · R_i / F, so the nominal
-    clearance F shows as a ring of width OUTLINE_CLEARANCE_FRACTION of the rotor radius and an elliptical
-    preload or a wear scar of a few micrometres is visible. The rotor centre is drawn at the same scale;
-    grooves are drawn on the bore.
+    A radius r is drawn at ρ = 1 + k (r − R_i) / R_i with k = OUTLINE_CLEARANCE_FRACTION · R_i / F: the rotor
+    radius maps to 1 and the nominal clearance F to a ring OUTLINE_CLEARANCE_FRACTION wide, so an elliptical
+    preload or a wear scar of a few micrometres shows. Positions (the rotor centre) scale by the same k / R_i.
+
+    Returns
+    -------
+    theta : ndarray, (samples,), rad, over [0, 2π]
+    bore, rotor : ndarray, (samples,), display radii of the stator surface and of the rotor surface
     """
+    sol, _ = _unpack(result)
+    bearing = sol.bearing
+    radius, length = bearing.rotor_radius, bearing.length
+    scale = OUTLINE_CLEARANCE_FRACTION / bearing.clearance
+    theta = np.linspace(0.0, 2.0 * math.pi, samples)
+    z_mid = np.full_like(theta, 0.5 * length)
+    bore = 1.0 + scale * (bearing.profile.surface(theta, z_mid) - radius)
+    rotor = 1.0 + scale * (rotor_surface(theta, z_mid, sol.position, radius, length) - radius)
+    return theta, bore, rotor
+
+
+def bearing_outlines(result: Any, path: str | Path) -> Path:
+    """Bore and rotor outlines at mid-length, radial deviations exaggerated (see :func:`outline_radii`); the
+    rotor centre is drawn at the same scale, grooves on the bore, the direction of rotation as an arrow."""
     sol, name = _unpack(result)
     bearing, position = sol.bearing, sol.position
     radius, clearance, length = bearing.rotor_radius, bearing.clearance, bearing.length
     scale = OUTLINE_CLEARANCE_FRACTION / clearance  # display units per metre of deviation
-
-    theta = np.linspace(0.0, 2.0 * math.pi, OUTLINE_SAMPLES)
-    z_mid = np.full_like(theta, 0.5 * length)
-    bore = 1.0 + scale * (bearing.profile.surface(theta, z_mid) - radius)
-    rotor = 1.0 + scale * (rotor_surface(theta, z_mid, position, radius, length) - radius)
+    theta, bore, rotor = outline_radii(sol)
     nominal = 1.0 + scale * (bearing.stator_radius - radius)
     c, s = np.cos(theta), np.sin(theta)
 
