@@ -57,19 +57,23 @@ def main() -> None:
             rows.append((n, s))
     rate1 = next((s.samples_per_s for n, s in rows if n == 1), None)
     header = (
-        f"{'workers':>7}  {'executor':<12}{'samples':>8}{'ok':>6}{'wall s':>9}{'samples/s':>11}"
-        f"{'efficiency':>12}{'RSS/worker':>12}{'10k samples':>13}"
+        f"{'workers':>7}  {'executor':<13}{'samples':>8}{'ok':>6}{'wall s':>8}{'samples/s':>11}"
+        f"{'efficiency':>11}{'CPU ms/sample':>15}{'RSS/worker':>12}{'10k at rate':>13}{'10k ideal':>11}"
     )
     print(header)
     print("-" * len(header))
     for n, s in rows:
         eff = f"{s.samples_per_s / (n * rate1) * 100:.0f} %" if rate1 else "-"
-        projected = FULL_SAMPLES / s.samples_per_s
-        flag = "" if projected < GOAL_S else " (> 5 min)"
+        cpu = s.cpu_time / s.computed
         print(
-            f"{n:>7}  {s.executor:<12}{s.computed:>8}{s.ok:>6}{s.wall_time:>9.1f}{s.samples_per_s:>11.2f}"
-            f"{eff:>12}{s.worker_peak_rss / 2**20:>8.0f} MiB{projected / 60:>9.1f} min{flag}"
+            f"{n:>7}  {s.executor:<13}{s.computed:>8}{s.ok:>6}{s.wall_time:>8.1f}{s.samples_per_s:>11.2f}"
+            f"{eff:>11}{cpu * 1e3:>15.1f}{s.worker_peak_rss / 2**20:>8.0f} MiB"
+            f"{FULL_SAMPLES / s.samples_per_s / 60:>9.1f} min{FULL_SAMPLES * cpu / n / 60:>7.1f} min"
         )
+    print(
+        f"goal: {FULL_SAMPLES} samples in < {GOAL_S / 60:.0f} min on 2 cores, efficiency >= 90 %. "
+        "'10k ideal' = 10k x CPU time per sample / workers: the wall time on otherwise idle cores."
+    )
     print("(1 worker runs in the calling process: its RSS includes pandas and pyarrow)")
 
 

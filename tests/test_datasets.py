@@ -490,6 +490,8 @@ def test_resume_after_sigkill_matches_an_uninterrupted_run(tmp_path):
         summary = run(spec, out, workers=2)
     assert summary.skipped == 2 * done and summary.computed == 40 - 2 * done
     assert not (out / LOCK_NAME).exists()
+    runs = json.loads((out / "metadata.json").read_text())["runs"]
+    assert [r["status"] for r in runs] == ["killed", "finished"]
     run(spec, tmp_path / "ref", workers=1)
     resumed, reference = comparable(load(out)), comparable(load(tmp_path / "ref"))
     assert len(resumed) == 40 and resumed["sample_id"].is_unique

@@ -218,7 +218,7 @@ def test_spec_refuses_preload_on_a_cylindrical_base(tmp_path):
 
 
 def test_spec_refuses_a_bad_base_case_key(tmp_path):
-    _refused(tmp_path, "n_z = 12", "n_zz = 12", r"invalid case at .*unknown key\(s\) in \[grid\]: n_zz")
+    _refused(tmp_path, "n_z = 18", "n_zz = 18", r"invalid case at .*unknown key\(s\) in \[grid\]: n_zz")
 
 
 def test_spec_refuses_preload_of_one_from_the_file(tmp_path):

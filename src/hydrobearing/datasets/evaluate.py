@@ -244,6 +244,8 @@ class ChunkResult:
         The grid of the fields (rad, m), from the first ok sample.
     wall_time : float
         Seconds the chunk took on the worker.
+    cpu_time : float
+        CPU seconds the worker process spent on it (independent of other load on the machine).
     worker : str
         ``host:pid`` of the worker process.
     peak_rss : int
@@ -256,6 +258,7 @@ class ChunkResult:
     theta: np.ndarray | None
     z: np.ndarray | None
     wall_time: float
+    cpu_time: float
     worker: str
     peak_rss: int
 
@@ -283,7 +286,7 @@ def evaluate_chunk(
         Input name -> values, aligned with ``sample_ids``.
     keep_pressure : bool
     """
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     names = list(inputs)
     rows = []
     fields: list[dict[str, np.ndarray] | None] = []
@@ -300,6 +303,7 @@ def evaluate_chunk(
         theta=None if first is None else np.asarray(first["theta"], dtype=float),
         z=None if first is None else np.asarray(first["z"], dtype=float),
         wall_time=time.perf_counter() - start,
+        cpu_time=time.process_time() - cpu_start,
         worker=f"{socket.gethostname()}:{os.getpid()}",
         peak_rss=_peak_rss(),
     )

@@ -66,6 +66,8 @@ class GenerateSummary:
         ``"process-pool"`` or ``"dask <address>"``.
     worker_peak_rss : int
         Largest peak resident memory of a worker process, bytes (0 if nothing was computed).
+    cpu_time : float
+        CPU seconds the workers spent on the chunks of this call.
     """
 
     out: Path
@@ -80,6 +82,7 @@ class GenerateSummary:
     workers: int
     executor: str
     worker_peak_rss: int
+    cpu_time: float = 0.0
 
     @property
     def samples_per_s(self) -> float:
@@ -165,6 +168,12 @@ def generate(
         skipped = sum(_chunk_len(spec, k) for k in done if k < spec.n_chunks)
         before_ok, before_failed = _count_status(out, done)
         run = _Run(spec, out, design, evaluator)
+        runs = metadata.setdefault("runs", [])
+        for record in runs:
+            if record.get("status") == "running":  # we hold the lock: that writer is gone
+                record["status"] = "killed"
+        runs.append({"started": started, "status": "running", "skipped": skipped})
+        store.write_metadata(out, metadata)
         status = "finished"
         try:
             if todo:
@@ -175,23 +184,22 @@ def generate(
         finally:
             wall = time.perf_counter() - start
             total_ok, total_failed = before_ok + run.ok, before_failed + run.failed
-            metadata.setdefault("runs", []).append(
-                {
-                    "started": started,
-                    "finished": _utc_now(),
-                    "status": status,
-                    "wall_time": wall,
-                    "skipped": skipped,
-                    "computed": run.ok + run.failed,
-                    "ok": run.ok,
-                    "failed": run.failed,
-                    "samples_per_s": (run.ok + run.failed) / wall if wall > 0 else None,
-                    "solve_time_sum": run.solve_time,
-                    "workers": run.n_workers,
-                    "executor": run.executor_name,
-                    "worker_peak_rss": run.peak_rss(),
-                }
-            )
+            runs[-1] = {
+                "started": started,
+                "finished": _utc_now(),
+                "status": status,
+                "wall_time": wall,
+                "skipped": skipped,
+                "computed": run.ok + run.failed,
+                "ok": run.ok,
+                "failed": run.failed,
+                "samples_per_s": (run.ok + run.failed) / wall if wall > 0 else None,
+                "solve_time_sum": run.solve_time,
+                "cpu_time_sum": run.cpu_time,
+                "workers": run.n_workers,
+                "executor": run.executor_name,
+                "worker_peak_rss": run.peak_rss(),
+            }
             metadata["counts"] = {"ok": total_ok, "failed": total_failed, "done": total_ok + total_failed}
             metadata["complete"] = total_ok + total_failed == spec.n_samples
             store.write_metadata(out, metadata)
@@ -208,6 +216,7 @@ def generate(
         workers=run.n_workers,
         executor=run.executor_name,
         worker_peak_rss=run.peak_rss(),
+        cpu_time=run.cpu_time,
     )
 
 
@@ -221,6 +230,7 @@ class _Run:
         self.columns = {name: design[name].to_numpy() for name in spec.input_names}
         self.ok = self.failed = 0
         self.solve_time = 0.0
+        self.cpu_time = 0.0
         self.n_workers = 0
         self.executor_name = "none"
         self._rss: dict[str, int] = {}
@@ -326,6 +336,7 @@ class _Run:
         self.ok += n_ok
         self.failed += len(result.rows) - n_ok
         self.solve_time += sum(row["solve_time"] for row in result.rows)
+        self.cpu_time += result.cpu_time
         self._rss[result.worker] = max(self._rss.get(result.worker, 0), result.peak_rss)
 
 
