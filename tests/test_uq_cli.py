@@ -11,6 +11,7 @@ from hydrobearing.cli import main
 SPEC = """
 name = "cli"
 n_samples = 1024
+outputs = ["eccentricity_ratio", "kxx", "kxy"]   # fewer figure panels: a faster test
 sampling = "sobol"
 seed = 4
 

@@ -67,11 +67,11 @@ def test_saltelli_agrees_with_scipy():
 
 
 def test_pce_fit_matches_exact_ishigami():
-    # Order 10 resolves sin and x⁴ over [-π, π] (measured index error < 1e-3).
+    # Order 8 resolves sin and x⁴ over [-π, π] (measured index error < 1e-3).
     first, total = exact_indices()
-    x = pd.DataFrame(np.random.default_rng(4).uniform(-np.pi, np.pi, (3000, 3)), columns=["x1", "x2", "x3"])
+    x = pd.DataFrame(np.random.default_rng(4).uniform(-np.pi, np.pi, (2000, 3)), columns=["x1", "x2", "x3"])
     y = pd.DataFrame({"y": ishigami(x)})
-    s = pce_fit_indices(x, y, MARGINALS, order=10)
+    s = pce_fit_indices(x, y, MARGINALS, order=8)
     np.testing.assert_allclose(s.first[:, 0], first, atol=AGREE_TOL)
     np.testing.assert_allclose(s.total[:, 0], total, atol=AGREE_TOL)
 

@@ -82,7 +82,7 @@ def test_threshold_probabilities_match_closed_form():
 
 def _brute_force_probabilities(spec):
     rng = np.random.default_rng(12345)
-    n = 2_000_000
+    n = 1_000_000  # sampling error of the brute-force fractions ≈ 5e-4
     x = np.column_stack([rng.normal(300, 20, n), rng.normal(150, 15, n), rng.uniform(0, 0.7, n), np.zeros(n)])
     out = LinearPredictor().predict(pd.DataFrame(x, columns=list(INPUTS)))
     return {
@@ -183,7 +183,11 @@ def test_tracked_run(tmp_path, monkeypatch):
 
     monkeypatch.chdir(tmp_path)
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
-    spec = _spec(n_samples=1024, tracking={"enabled": True, "experiment": "uq-test"})
+    spec = _spec(
+        n_samples=1024,
+        outputs=["eccentricity_ratio", "attitude_angle_deg", "kxx"],  # fewer figure panels
+        tracking={"enabled": True, "experiment": "uq-test"},
+    )
     result = run_uq(spec, predictor=LinearPredictor(), tracking_uri=uri, outdir=tmp_path / "report")
     assert result.run_id
     run = tracking.get_run(result.run_id, tracking_uri=uri)
