@@ -96,3 +96,23 @@ def test_uq_command_n_samples_override(tmp_path, model_dir, capsys):
     spec = _write(tmp_path, model_dir)
     assert main(["uq", str(spec), "--out", str(tmp_path / "r"), "--no-tracking", "--n-samples", "256"]) == 0
     assert "256 samples" in capsys.readouterr().out
+
+
+def test_uq_command_checks_against_the_solver(tmp_path, model_dir, capsys):
+    # The synthetic surrogate is not a model of this solver: the check must run and flag the gaps.
+    spec = _write(tmp_path, model_dir)
+    metrics = tmp_path / "pce_test_metrics.csv"
+    metrics.write_text("output,r2,rmse\neccentricity_ratio,0.999,1e-4\nkxx,0.999,1e3\n")
+    out = tmp_path / "r"
+    argv = ["uq", str(spec), "--out", str(out), "--no-tracking", "--check-solver", "4", "--test-metrics", str(metrics)]
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "surrogate vs solver on 4 samples" in text and "EXCEEDED" in text and "wall-time ratio" in text
+    table = (out / "solver_check.csv").read_text()
+    assert table.startswith("output,n,") and "kxx" in table
+
+
+def test_check_solver_needs_test_metrics(tmp_path, model_dir, capsys):
+    spec = _write(tmp_path, model_dir)
+    assert main(["uq", str(spec), "--no-tracking", "--check-solver", "4"]) == 2
+    assert "--check-solver needs --test-metrics" in capsys.readouterr().err

@@ -34,6 +34,7 @@ from .study import (
     compare_with_solver,
     log_study,
     run_uq,
+    tolerances_from_metrics,
     write_report,
 )
 
@@ -65,5 +66,6 @@ __all__ = [
     "save_ross_export",
     "spec_from_dict",
     "st_bearing_element",
+    "tolerances_from_metrics",
     "write_report",
 ]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from .._checks import check_int
+from ..errors import InvalidParameterError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -24,6 +25,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--tracking-uri", help="MLflow tracking store (default: MLFLOW_TRACKING_URI or sqlite:///mlflow.db)")
     p.add_argument("--no-tracking", action="store_true", help="do not log an MLflow run")
+    p.add_argument(
+        "--check-solver",
+        type=int,
+        metavar="N",
+        help="also run the solver on the first N samples and compare mean and std of every output "
+        "with the surrogate's (needs --test-metrics)",
+    )
+    p.add_argument(
+        "--test-metrics",
+        help="the surrogate's <kind>_test_metrics.csv from hydrobearing train: its RMSE is the tolerance",
+    )
     p.set_defaults(func=_run)
 
 
@@ -42,6 +54,8 @@ def _run(args: argparse.Namespace) -> int:
 
         data["case"] = spec.case  # already resolved relative to the spec file
         spec = spec_from_dict(data, base_dir=Path(args.spec).parent)
+    if args.check_solver is not None and not args.test_metrics:
+        raise InvalidParameterError("--check-solver needs --test-metrics (the surrogate's test RMSE)")
     result = run_uq(
         spec,
         allow_outside=True if args.allow_outside else None,
@@ -64,6 +78,26 @@ def _run(args: argparse.Namespace) -> int:
         print(f"P({p.description}) = {p.probability:.4g}  [{p.ci[0]:.4g}, {p.ci[1]:.4g}]  ({p.count}/{p.n})")
     for note in result.notes:
         print(f"note: {note}")
+    if args.check_solver is not None:
+        from .evaluators import SurrogateEvaluator, make_evaluator
+        from .study import compare_with_solver, tolerances_from_metrics
+
+        surrogate = make_evaluator(spec, allow_outside=True if args.allow_outside else None)
+        if not isinstance(surrogate, SurrogateEvaluator):
+            raise InvalidParameterError("--check-solver compares a surrogate study with the solver")
+        check_int("--check-solver", args.check_solver, 2)
+        cmp = compare_with_solver(
+            spec, surrogate, tolerances_from_metrics(args.test_metrics), n_samples=args.check_solver
+        )
+        cmp.table.to_csv(result.report_dir / "solver_check.csv", index=False)
+        print(f"surrogate vs solver on {args.check_solver} samples (tolerance: test RMSE):")
+        for row in cmp.table.itertuples():
+            flag = "ok" if row.within else "EXCEEDED"
+            print(
+                f"  {row.output:<20} |dmean| {row.mean_diff:.3g}  |dstd| {row.std_diff:.3g}  "
+                f"tol {row.tolerance:.3g}  {flag}"
+            )
+        print(f"  wall-time ratio solver / surrogate: {cmp.wall_time_ratio:.3g}")
     print(f"report: {result.report_dir}")
     if result.run_id:
         from ..tracking import resolve_tracking_uri

@@ -523,3 +523,18 @@ def compare_with_solver(
     full = candidate.inputs[[c for c in candidate.inputs.columns if c in samples.columns]]
     reference = SolverEvaluator(spec, workers=workers, scheduler=scheduler)(full)
     return compare_evaluators(reference, candidate, tolerances)
+
+
+def tolerances_from_metrics(metrics: str | Path | pd.DataFrame, factor: float = 1.0) -> dict[str, float]:
+    """Per-output tolerances = ``factor`` × test RMSE, from the training's ``<kind>_test_metrics.csv``.
+
+    ``metrics`` is that file (columns ``output``, ``rmse``, ...) or the DataFrame (index: outputs).
+    """
+    if not isinstance(metrics, pd.DataFrame):
+        path = Path(metrics)
+        if not path.is_file():
+            raise InvalidParameterError(f"test metrics file {str(path)!r} does not exist")
+        metrics = pd.read_csv(path, index_col=0)
+    if "rmse" not in metrics.columns:
+        raise InvalidParameterError("test metrics must have an 'rmse' column (one row per output)")
+    return {str(k): factor * float(v) for k, v in metrics["rmse"].items()}
