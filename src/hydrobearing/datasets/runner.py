@@ -95,11 +95,14 @@ class GenerateSummary:
 
     def format(self) -> str:
         """The closing summary, one paragraph."""
-        lines = [
-            f"solved {self.computed} samples in {self.wall_time:.1f} s "
-            f"({self.samples_per_s:.2f} samples/s, {self.workers} workers, {self.executor}): "
-            f"{self.ok} ok, {self.failed} failed"
-        ]
+        if self.computed:
+            lines = [
+                f"solved {self.computed} samples in {self.wall_time:.1f} s "
+                f"({self.samples_per_s:.2f} samples/s, {self.workers} workers, {self.executor}): "
+                f"{self.ok} ok, {self.failed} failed"
+            ]
+        else:
+            lines = ["nothing to solve"]
         if self.skipped:
             lines.append(f"resumed: {self.skipped} samples were already done")
         state = "complete" if self.complete else "incomplete"
