@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -196,3 +197,19 @@ def test_tracked_run(tmp_path, monkeypatch):
     assert "P.kxx_minus_kxy_negative" in run.data.metrics
     arts = tracking.list_artifacts(result.run_id, "report", tracking_uri=uri)
     assert {"report/histograms.png", "report/convergence.png", "report/statistics.csv"} <= set(arts)
+
+
+def test_shipped_paper_comparison_study_runs(tmp_path):
+    # The example spec end to end (fewer samples), on the stand-in surrogate that has the same inputs.
+    from hydrobearing.uq import load_spec
+
+    root = Path(__file__).resolve().parents[1]
+    shipped = load_spec(root / "uq" / "paper-comparison.toml")
+    data = {**shipped.source, "case": shipped.case, "n_samples": 1024, "tracking": {"enabled": False}}
+    data["sobol"] = {"n_base": 256, "n_bootstrap": 0}
+    data["export"] = {**data["export"], "n_samples": 4}
+    spec = spec_from_dict(data)
+    assert spec.case["grid"] == {"n_theta": 72, "n_z": 18}  # the dataset's base case
+    result = run_uq(spec, predictor=LinearPredictor(), outdir=tmp_path)
+    assert result.evaluation.n_outside == 0 and result.export.coefficients["kxx"].shape == (5, 4)
+    assert {p.name for p in result.probabilities} == {"min_film_below", "kxx_minus_kxy_negative", "whirl_unstable"}

@@ -10,7 +10,8 @@ thresholds whose probabilities are wanted, and optional Sobol and ROSS-export se
     seed = 1
     rotor_mass_per_bearing = 10.0   # kg; default: load / g per sample
 
-    [case]                      # inline base case, or  case = "path/to/case.toml"
+    [case]                      # inline base case, or  case = "path/to/case.toml" (or a dataset spec:
+                                # its [base] case)
     operation = { speed = 261.8, load = 100.0 }
 
     [parameters.clearance]
@@ -402,6 +403,9 @@ def spec_from_dict(data: Mapping[str, Any], base_dir: str | Path | None = None) 
             raise InvalidParameterError(f"case file {str(path)!r} does not exist")
         with path.open("rb") as fh:
             case = tomllib.load(fh)
+        if isinstance(case.get("base"), Mapping) and "inputs" in case:
+            # A dataset spec: its base case is the one the surrogate was trained on (grid, model included).
+            case = dict(case["base"])
     elif not isinstance(case, Mapping):
         raise InvalidParameterError("case must be a table (inline case) or a path to a case TOML file")
 
