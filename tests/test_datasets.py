@@ -87,6 +87,16 @@ def fake_evaluator(case: dict, keep_pressure: bool) -> tuple[dict, dict | None]:
     return result, field
 
 
+CRASH_LOAD = 280.0  # N: above this the crashing evaluator takes its worker process down
+
+
+def crashing_evaluator(case: dict, keep_pressure: bool) -> tuple[dict, dict | None]:
+    """Like ``fake_evaluator``, but a heavy load kills the worker process outright (a segfault, an OOM kill)."""
+    if case["operation"]["load"] > CRASH_LOAD:
+        os._exit(3)
+    return fake_evaluator(case, keep_pressure)
+
+
 BASE = {
     "bearing": {"geometry": "elliptical", "stator_radius": 0.015, "clearance": 90e-6, "length": 0.02},
     "fluid": {"viscosity": 0.05449},
@@ -496,6 +506,18 @@ def test_resume_after_sigkill_matches_an_uninterrupted_run(tmp_path):
     resumed, reference = comparable(load(out)), comparable(load(tmp_path / "ref"))
     assert len(resumed) == 40 and resumed["sample_id"].is_unique
     assert_same_dataset(resumed, reference, spec.input_names)
+
+
+def test_a_dead_worker_stops_the_job_cleanly_and_the_rerun_completes_it(tmp_path):
+    spec = make_spec(samples=40, chunk_size=4)
+    out = tmp_path / "d"
+    with pytest.raises(DatasetError, match=r"a worker failed while solving chunk \d+ .*run the same command again"):
+        generate(spec, out, workers=2, progress=False, evaluator=crashing_evaluator)
+    assert not (out / LOCK_NAME).exists()
+    assert json.loads((out / "metadata.json").read_text())["runs"][-1]["status"] == "interrupted"
+    run(spec, out)
+    run(spec, tmp_path / "ref")
+    assert_same_dataset(comparable(load(out)), comparable(load(tmp_path / "ref")), spec.input_names)
 
 
 def test_a_second_writer_is_refused(tmp_path):
