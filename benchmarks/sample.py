@@ -48,26 +48,31 @@ def _case(name, grid, cavitation):
 
 
 def sample(case, method):
-    """One sample from a cold start; returns (seconds, iterations, pressure solves, factorizations)."""
-    t0 = time.perf_counter()
+    """One sample from a cold start; returns (wall s, CPU s, iterations, pressure solves, factorizations)."""
+    t0, c0 = time.perf_counter(), time.process_time()
     eq = find_equilibrium(case.bearing, case.fluid, case.grid, case.speed, case.load, options=case.options)
     kc = dynamic_coefficients(eq.solution, method, amplitude=LS_AMPLITUDE)
-    dt = time.perf_counter() - t0
-    return dt, eq.iterations, eq.pressure_solves + kc.pressure_solves, eq.factorizations + kc.factorizations, eq, kc
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return wall, cpu, eq.iterations, eq.pressure_solves + kc.pressure_solves, eq.factorizations + kc.factorizations
 
 
 def cost_table(grids):
     print("Cost of one sample (equilibrium + K + C), paper's elliptical case m = 0.4, cold start, one core")
-    print(f"{'grid':>8} {'cavitation':>10} {'method':>14} {'ms':>8} {'newton':>6} {'p.solves':>8} {'factor.':>7}")
+    print("(best of the repeats; CPU time is the steadier figure on a shared machine)")
+    print(
+        f"{'grid':>8} {'cavitation':>10} {'method':>14} {'wall ms':>8} {'CPU ms':>8} {'newton':>6} {'p.solves':>8}"
+        f" {'factor.':>7}"
+    )
     for grid in grids:
         for cavitation in ("gumbel", "reynolds"):
             case = _case("elliptical m=0.4", grid, cavitation)
             for method in ("perturbation", "least-squares"):
                 runs = [sample(case, method) for _ in range(REPEATS)]
-                best = min(r[0] for r in runs)
-                _, it, ps, fa, _, _ = runs[0]
+                wall, cpu = min(r[0] for r in runs), min(r[1] for r in runs)
+                _, _, it, ps, fa = runs[0]
                 print(
-                    f"{grid[0]:>4}x{grid[1]:<3} {cavitation:>10} {method:>14} {best * 1e3:8.1f} {it:6d} {ps:8d} {fa:7d}"
+                    f"{grid[0]:>4}x{grid[1]:<3} {cavitation:>10} {method:>14} {wall * 1e3:8.1f} {cpu * 1e3:8.1f}"
+                    f" {it:6d} {ps:8d} {fa:7d}"
                 )
 
 
@@ -125,8 +130,10 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="two cost grids, three study grids")
     parser.add_argument("--skip-study", action="store_true")
+    parser.add_argument("--skip-cost", action="store_true")
     args = parser.parse_args()
-    cost_table(COST_GRIDS[1:3] if args.quick else COST_GRIDS)
+    if not args.skip_cost:
+        cost_table(COST_GRIDS[1:3] if args.quick else COST_GRIDS)
     if not args.skip_study:
         grid_study(STUDY_GRIDS[2:5] if args.quick else STUDY_GRIDS)
 
