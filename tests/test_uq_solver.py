@@ -80,6 +80,14 @@ def test_solver_evaluator_matches_run_case_and_records_failures():
     assert ev.reasons[2] and np.isnan(ev.outputs.loc[2, "kxx"])
 
 
+def test_process_pool_gives_the_same_outputs():
+    samples = sample_inputs(_spec(n=8))
+    inline = SolverEvaluator(_spec(n=8), workers=1)(samples)
+    pooled = SolverEvaluator(_spec(n=8), workers=2)(samples)
+    pd.testing.assert_frame_equal(inline.outputs, pooled.outputs)
+    assert inline.reasons == pooled.reasons
+
+
 def test_dask_scheduler_gives_the_same_outputs():
     distributed = pytest.importorskip("dask.distributed")
     samples = sample_inputs(_spec(n=8))
@@ -90,9 +98,9 @@ def test_dask_scheduler_gives_the_same_outputs():
 
 
 # Training rows on the box, test rows to measure the surrogate's error, study samples to compare.
-N_TRAIN, N_TEST, N_STUDY = 240, 80, 256
+N_TRAIN, N_TEST, N_STUDY = 160, 64, 256
 # τ = test RMSE × 1.5: the bound |Δmean|, |Δstd| ≤ rms error is exact on the study's own samples; the
-# factor covers the RMSE being measured on 80 other rows (its relative sampling error ~ 1/√(2·80) ≈ 8 %,
+# factor covers the RMSE being measured on 64 other rows (its relative sampling error ~ 1/√(2·64) ≈ 9 %,
 # and heavier errors near the box corners that a uniform test split sees more than the study does).
 TOLERANCE_FACTOR = 1.5
 
@@ -100,7 +108,7 @@ TOLERANCE_FACTOR = 1.5
 def test_surrogate_monte_carlo_matches_solver_monte_carlo():
     from hydrobearing.surrogates.base import BearingSurrogate
 
-    solver = SolverEvaluator(_spec(), workers=2)
+    solver = SolverEvaluator(_spec(), workers=1)  # in-process: a pool's start-up outweighs 480 small solves
     train = _box_design(N_TRAIN, seed=1)
     test = _box_design(N_TEST, seed=2)
     ev_train, ev_test = solver(train), solver(test)
@@ -118,10 +126,25 @@ def test_surrogate_monte_carlo_matches_solver_monte_carlo():
 
     spec = _spec(kind="surrogate", n=N_STUDY)
     tolerances = {o: TOLERANCE_FACTOR * rmse[o] for o in OUTPUTS}
-    cmp = compare_with_solver(spec, SurrogateEvaluator(model, spec), tolerances, n_samples=N_STUDY, workers=2)
+    cmp = compare_with_solver(spec, SurrogateEvaluator(model, spec), tolerances, n_samples=N_STUDY, workers=1)
     print(cmp.table.to_string(), f"wall-time ratio {cmp.wall_time_ratio:.3g}")
     assert cmp.passed, cmp.table.to_string()
-    # The check must be able to fail: the spread of kxx is many test RMSEs wide.
-    row = cmp.table.set_index("output").loc["kxx"]
-    assert row["std_reference"] > 10 * row["tolerance"]
     assert cmp.wall_time_ratio > 1.0
+    # Negative control: the same surrogate with kxx off by 3 tolerances must fail the check.
+    shifted = _Shifted(model, "kxx", 3.0 * tolerances["kxx"])
+    bad = compare_with_solver(spec, SurrogateEvaluator(shifted, spec), tolerances, n_samples=64, workers=1)
+    assert not bad.table.set_index("output").loc["kxx", "within"]
+    assert bad.table.set_index("output").drop(index="kxx")["within"].all()
+
+
+class _Shifted:
+    """A predictor whose ``output`` is offset by ``delta`` (same box, same other outputs)."""
+
+    def __init__(self, model, output, delta):
+        self.model, self.output, self.delta = model, output, delta
+        self.input_names, self.output_names, self.bounds = model.input_names, model.output_names, model.bounds
+
+    def predict(self, inputs):
+        out = self.model.predict(inputs)
+        out[self.output] = out[self.output] + self.delta
+        return out
