@@ -92,6 +92,9 @@ def test_shipped_example_specs_load():
         (("sobol",), {"n_base": 1024}, "Sobol indices assume independent inputs"),
         (("export",), {"speeds": [300.0, 200.0]}, "export.speeds must be strictly increasing"),
         (("case",), "missing-case.toml", "case file .* does not exist"),
+        (("evaluator", "allow_outside"), "yes", "evaluator.allow_outside must be true or false"),
+        (("tracking",), {"enabled": 1}, "tracking.enabled must be true or false"),
+        (("parameters", "clearance", "mean"), "90e-6", "clearance.mean must be a finite number"),
     ],
 )
 def test_bad_spec_refused(path, value, message):

@@ -97,6 +97,25 @@ COEFFICIENTS = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
 OUTPUTS = ("eccentricity_ratio", "attitude_angle_deg", *COEFFICIENTS, "min_film")
 
 
+def _check_bool(name: str, value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise InvalidParameterError(f"{name} must be true or false; got {value!r}")
+    return value
+
+
+def _check_number(name: str, value: Any) -> float:
+    # TOML gives int or float; a quoted "90e-6" is a typo to refuse, not a number to coerce.
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InvalidParameterError(f"{name} must be a finite number; got {value!r}")
+    return float(value)
+
+
+def _check_text(name: str, value: Any) -> str:
+    if not isinstance(value, str) or not value.strip():
+        raise InvalidParameterError(f"{name} must be a non-empty string; got {value!r}")
+    return value
+
+
 @dataclass(frozen=True)
 class UncertainParameter:
     """One uncertain input and its marginal distribution (SI units, degrees for ``wear_angle_deg``).
@@ -131,6 +150,8 @@ class UncertainParameter:
         low, high, closed = PARAMETERS[self.name]["range"]
         unit = PARAMETERS[self.name]["unit"]
         where = f"parameters.{self.name}"
+        for key in need:
+            _check_number(f"{where}.{key}", getattr(self, key))
         if self.std is not None:
             check_positive(f"{where}.std", self.std, unit=unit)
         if self.mean is not None:
@@ -210,6 +231,11 @@ class EvaluatorSpec:
 
     def __post_init__(self) -> None:
         check_choice("evaluator.kind", self.kind, EVALUATORS)
+        _check_bool("evaluator.allow_outside", self.allow_outside)
+        if self.model is not None:
+            _check_text("evaluator.model", self.model)
+        if self.scheduler is not None:
+            _check_text("evaluator.scheduler", self.scheduler)
         if self.kind == "surrogate":
             if not self.model:
                 raise InvalidParameterError("evaluator.model is required for a surrogate evaluator")
@@ -237,6 +263,7 @@ class Thresholds:
 
     def __post_init__(self) -> None:
         if self.min_film_limit is not None:
+            _check_number("thresholds.min_film_limit", self.min_film_limit)
             check_positive("thresholds.min_film_limit", self.min_film_limit, unit="m")
 
 
@@ -250,6 +277,7 @@ class SobolSpec:
     n_bootstrap: int = 200
 
     def __post_init__(self) -> None:
+        _check_bool("sobol.enabled", self.enabled)
         check_int("sobol.n_base", self.n_base, 16)
         if self.n_base & (self.n_base - 1):
             raise InvalidParameterError(f"sobol.n_base must be a power of two; got {self.n_base}")
@@ -265,6 +293,10 @@ class ExportSpec:
     format: str = "json"
 
     def __post_init__(self) -> None:
+        if not isinstance(self.speeds, (list, tuple, np.ndarray)):
+            raise InvalidParameterError(f"export.speeds must be a list of speeds (rad/s); got {self.speeds!r}")
+        for s in self.speeds:
+            _check_number("export.speeds[]", s)
         speeds = np.array(self.speeds, dtype=float).ravel()
         if speeds.size == 0:
             raise InvalidParameterError("export.speeds must list at least one speed (rad/s)")
@@ -285,6 +317,12 @@ class TrackingSpec:
     enabled: bool = True
     uri: str | None = None
     experiment: str = "hydrobearing-uq"
+
+    def __post_init__(self) -> None:
+        _check_bool("tracking.enabled", self.enabled)
+        if self.uri is not None:
+            _check_text("tracking.uri", self.uri)
+        _check_text("tracking.experiment", self.experiment)
 
 
 @dataclass(frozen=True, eq=False)
@@ -309,6 +347,7 @@ class UQSpec:
     source: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        _check_text("name", self.name)
         if not self.parameters:
             raise InvalidParameterError("a UQ study needs at least one entry under [parameters]")
         names = [p.name for p in self.parameters]
@@ -322,8 +361,10 @@ class UQSpec:
                 f"n_samples must be a power of two with sampling = 'sobol'; got {self.n_samples}"
             )
         check_int("seed", self.seed, 0)
+        _check_number("confidence", self.confidence)
         check_range("confidence", self.confidence, 0.0, 1.0, closed="neither")
         if self.rotor_mass_per_bearing is not None:
+            _check_number("rotor_mass_per_bearing", self.rotor_mass_per_bearing)
             check_positive("rotor_mass_per_bearing", self.rotor_mass_per_bearing, unit="kg")
         if self.correlation is not None:
             for p in self.correlation.parameters:
