@@ -116,3 +116,15 @@ def test_check_solver_needs_test_metrics(tmp_path, model_dir, capsys):
     spec = _write(tmp_path, model_dir)
     assert main(["uq", str(spec), "--no-tracking", "--check-solver", "4"]) == 2
     assert "--check-solver needs --test-metrics" in capsys.readouterr().err
+
+
+def test_model_option_turns_a_solver_study_into_a_surrogate_study(tmp_path, model_dir, capsys):
+    spec = _write(tmp_path, model_dir)
+    text = spec.read_text().replace('kind = "surrogate"', 'kind = "solver"\nworkers = 1')
+    text = text.replace(f'model = "{model_dir.as_posix()}"\n', "").replace(
+        "[sobol]\nn_base = 1024\nn_bootstrap = 10\n", ""
+    )
+    spec.write_text(text)
+    argv = ["uq", str(spec), "--out", str(tmp_path / "r"), "--no-tracking", "--model", str(model_dir)]
+    assert main(argv) == 0
+    assert f"by surrogate {model_dir}" in capsys.readouterr().out

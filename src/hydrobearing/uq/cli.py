@@ -47,7 +47,8 @@ def _run(args: argparse.Namespace) -> int:
     if args.model or args.n_samples is not None:
         data = dict(spec.source)
         if args.model:
-            data["evaluator"] = {**data.get("evaluator", {}), "kind": "surrogate", "model": args.model}
+            keep = {k: v for k, v in data.get("evaluator", {}).items() if k == "allow_outside"}
+            data["evaluator"] = {**keep, "kind": "surrogate", "model": args.model}
         if args.n_samples is not None:
             data["n_samples"] = check_int("--n-samples", args.n_samples, 2)
         from pathlib import Path

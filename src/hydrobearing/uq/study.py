@@ -201,6 +201,11 @@ def run_uq(
     t = time.perf_counter()
     stats = tuple(output_statistics(o, outputs[o].to_numpy()[valid], spec.confidence) for o in names)
     probs = threshold_probabilities(spec, outputs, evaluation.inputs, valid)
+    if "whirl_unstable" not in {p.name for p in probs}:
+        notes.append(
+            "whirl instability not evaluated: neither the samples nor the base case give the speed, "
+            "or the load for the default rotor mass (set rotor_mass_per_bearing)"
+        )
     if spec.thresholds.min_film_limit is not None and "min_film" not in outputs.columns:
         notes.append("min_film_limit is set but the evaluator gives no min_film: no probability for it")
     timings["statistics"] = time.perf_counter() - t

@@ -26,17 +26,28 @@ def stiffness_damping(outputs: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
     return k, c
 
 
-def rotor_mass(spec: UQSpec, inputs: pd.DataFrame) -> np.ndarray:
-    """Rotor mass per bearing for each sample, kg: the spec's value, else load / g."""
+def input_values(spec: UQSpec, inputs: pd.DataFrame, name: str) -> np.ndarray | None:
+    """Each sample's ``name`` input: sampled, else the base case's value (None when neither)."""
+    if name in inputs.columns:
+        return inputs[name].to_numpy(dtype=float)
+    value = spec.base_value(name)
+    return None if value is None else np.full(len(inputs), value)
+
+
+def rotor_mass(spec: UQSpec, inputs: pd.DataFrame) -> np.ndarray | None:
+    """Rotor mass per bearing for each sample, kg: the spec's value, else load / g (None: no load)."""
     if spec.rotor_mass_per_bearing is not None:
         return np.full(len(inputs), spec.rotor_mass_per_bearing)
-    return inputs["load"].to_numpy(dtype=float) / GRAVITY
+    load = input_values(spec, inputs, "load")
+    return None if load is None else load / GRAVITY
 
 
-def whirl_unstable(outputs: pd.DataFrame, inputs: pd.DataFrame, mass: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Whirl instability at the running speed: (unstable, decided), bool arrays shaped (n,)."""
+def whirl_unstable(outputs: pd.DataFrame, speed: np.ndarray, mass: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Whirl instability at the running ``speed`` (rad/s) for ``mass`` per bearing (kg), each shaped (n,).
+
+    Returns (unstable, decided), bool arrays shaped (n,).
+    """
     k, c = stiffness_damping(outputs)
-    speed = inputs["speed"].to_numpy(dtype=float)
     finite = np.isfinite(k).all(axis=(1, 2)) & np.isfinite(c).all(axis=(1, 2))
     crit = np.full(len(outputs), np.nan)
     if finite.any():
@@ -88,9 +99,10 @@ def threshold_probabilities(
             confidence=conf,
         )
     )
-    if "speed" in inputs.columns and (spec.rotor_mass_per_bearing is not None or "load" in inputs.columns):
-        mass = rotor_mass(spec, inputs)
-        unstable, decided = whirl_unstable(outputs, inputs, mass)
+    speed = input_values(spec, inputs, "speed")
+    mass = rotor_mass(spec, inputs)
+    if speed is not None and mass is not None:
+        unstable, decided = whirl_unstable(outputs, speed, mass)
         what = f"{spec.rotor_mass_per_bearing:g} kg" if spec.rotor_mass_per_bearing is not None else "load / g"
         probs.append(
             event_probability(
