@@ -148,3 +148,30 @@ class _Shifted:
         out = self.model.predict(inputs)
         out[self.output] = out[self.output] + self.delta
         return out
+
+
+def test_whirl_event_matches_the_solvers_critical_mass():
+    # The study's whirl event (Lund from the flattened K, C) against the critical mass run_case reports
+    # for the same cases; the rotor mass is set to their median so that both outcomes occur.
+    from hydrobearing.case import run_case
+    from hydrobearing.uq.thresholds import rotor_mass, whirl_unstable
+
+    case = {**CASE, "bearing": {**CASE["bearing"], "preload": 0.0}}
+    params = {
+        "speed": {"distribution": "uniform", "lower": 100.0, "upper": 550.0},
+        "load": {"distribution": "uniform", "lower": 10.0, "upper": 300.0},
+    }
+    samples = sample_inputs(_spec(case=case, n=32, sampling="lhs", parameters=params))
+    critical = np.array(
+        [
+            run_case({**case, "operation": {"speed": r.speed, "load": r.load}})["critical_mass"]
+            for r in samples.itertuples()
+        ]
+    )
+    mass = float(np.median(critical[np.isfinite(critical)]))
+    spec = _spec(case=case, n=32, sampling="lhs", parameters=params, rotor_mass_per_bearing=mass)
+    ev = SolverEvaluator(spec, workers=1)(samples)
+    unstable, decided = whirl_unstable(ev.outputs, samples["speed"].to_numpy(), rotor_mass(spec, samples))
+    assert decided.all()
+    np.testing.assert_array_equal(unstable, mass > critical)
+    assert 0 < unstable.sum() < len(unstable)
