@@ -250,13 +250,9 @@ def test_side_flow_balances_the_groove_inflow():
     assert mismatch[-1] < CONSERVATION_TOL, mismatch
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="a groove spans the whole length, so its supply pressure jumps to p_in / p_out at its ends: the flow "
-    "out of that corner is singular and the side flow grows without bound as the grid is refined",
-)
-def test_side_flow_of_a_fed_groove_converges_with_the_grid():
-    bearing = Bearing(Cylindrical(RADIUS, CLEARANCE), LENGTH, (Groove(math.pi / 2, math.radians(20), 2e5),))
+def test_side_flow_of_a_fed_groove_that_stops_short_of_the_ends_converges_with_the_grid():
+    groove = Groove(math.pi / 2, math.radians(20), 2e5, axial_fraction=0.75)
+    bearing = Bearing(Cylindrical(RADIUS, CLEARANCE), LENGTH, (groove,))
     position = RotorPosition(0.2 * CLEARANCE, -0.2 * CLEARANCE)
     flows = [
         film_loads(solve_pressure(bearing, position, FLUID, Grid(*n, LENGTH), SPEED)).side_flow
@@ -264,6 +260,19 @@ def test_side_flow_of_a_fed_groove_converges_with_the_grid():
     ]
     # A second-order quantity changes 4× less per refinement; accept anything better than 2×.
     assert abs(flows[2] - flows[1]) < 0.5 * abs(flows[1] - flows[0]), flows
+
+
+def test_side_flow_of_a_full_length_fed_groove_grows_with_the_grid():
+    """A groove that runs into the end planes jumps from its supply pressure to p_out at the corners: the
+    axial flow there is singular, so the computed side flow keeps growing as the grid is refined (what the
+    Groove docstring warns about; the remedy is axial_fraction < 1)."""
+    bearing = Bearing(Cylindrical(RADIUS, CLEARANCE), LENGTH, (Groove(math.pi / 2, math.radians(20), 2e5),))
+    position = RotorPosition(0.2 * CLEARANCE, -0.2 * CLEARANCE)
+    flows = [
+        film_loads(solve_pressure(bearing, position, FLUID, Grid(*n, LENGTH), SPEED)).side_flow
+        for n in [(72, 9), (144, 17), (288, 33)]
+    ]
+    assert flows[0] < flows[1] < flows[2] and flows[2] - flows[1] > flows[1] - flows[0], flows
 
 
 def test_side_flow_of_a_plain_bearing_without_supply_is_zero_for_a_through_flow():

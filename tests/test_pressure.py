@@ -181,15 +181,10 @@ def test_groove_narrower_than_the_grid_spacing_is_refused():
     # Centred half-way between two nodes and narrower than the spacing: it covers no node.
     narrow = Groove(0.5 * grid.dtheta * 17, 0.5 * grid.dtheta, 1e5)
     bearing = Bearing(Cylindrical(RADIUS, CLEARANCE), LENGTH, (narrow,))
-    with pytest.raises(InvalidParameterError, match="groove 0 width must cover at least one grid node"):
+    with pytest.raises(InvalidParameterError, match="groove 0 width must be at least the grid spacing"):
         solve_pressure(bearing, RotorPosition(0.0, 0.0), Fluid(VISCOSITY), grid, SPEED)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the groove check refuses a sub-grid groove only when it falls between nodes; centred on a node it "
-    "is silently widened to one node spacing (the result then depends on the grid, not on the width)",
-)
 def test_groove_narrower_than_the_grid_spacing_is_refused_wherever_it_sits():
     grid = Grid(64, 17, LENGTH)
     narrow = Groove(16 * grid.dtheta, 0.5 * grid.dtheta, 1e5)  # centred on node 16

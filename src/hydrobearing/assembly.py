@@ -225,9 +225,9 @@ def assemble(
     is_fixed = np.zeros((n_t, n_z), bool)
     is_fixed[:, [0, -1]] = True
     if bearing.grooves:
-        g_mask, g_value = groove_pressure(bearing.grooves, theta)
-        is_fixed[g_mask, 1:-1] = True
-        fixed[g_mask, 1:-1] = g_value[g_mask, None]
+        g_mask, g_value = groove_pressure(bearing.grooves, theta, z, bearing.length)
+        is_fixed |= g_mask
+        fixed[g_mask] = g_value[g_mask]
     free = np.full(n_t * n_z, -1, dtype=np.int64)
     unknown = ~is_fixed.ravel()
     n_free = int(unknown.sum())

@@ -3,7 +3,7 @@
 Tables and keys (SI units; angles in degrees where the key says ``_deg``)::
 
     [bearing]    geometry = "cylindrical" | "elliptical" | "worn", stator_radius, clearance, length,
-                 preload, wear_depth, wear_angle_deg, grooves = [{angle_deg, width_deg, pressure}, ...]
+                 preload, wear_depth, wear_angle_deg, grooves = [{angle_deg, width_deg, pressure, axial_fraction}, ...]
                  (a non-zero wear_depth adds wear to any geometry)
     [fluid]      viscosity, density
     [operation]  speed (rad/s), and either position = [x, y] (m) or load (N) + load_angle_deg (default −90,
@@ -65,7 +65,7 @@ _KEYS = {
     "name": None,
     "description": None,
 }
-_GROOVE_KEYS = {"angle_deg", "width_deg", "pressure"}
+_GROOVE_KEYS = {"angle_deg", "width_deg", "pressure", "axial_fraction"}
 
 
 @dataclass(frozen=True)
@@ -136,13 +136,16 @@ def load_case(source: str | Path | Mapping[str, Any]) -> Case:
     grooves = []
     for k, g in enumerate(b.get("grooves", [])):
         if not isinstance(g, Mapping):
-            raise InvalidParameterError(f"grooves[{k}] must be a table {{angle_deg, width_deg, pressure}}")
+            raise InvalidParameterError(
+                f"grooves[{k}] must be a table {{angle_deg, width_deg, pressure, axial_fraction}}"
+            )
         check_keys(f"grooves[{k}]", g, _GROOVE_KEYS)
         grooves.append(
             Groove(
                 math.radians(check_finite(f"grooves[{k}].angle_deg", _require(g, "grooves", "angle_deg"))),
                 math.radians(check_finite(f"grooves[{k}].width_deg", _require(g, "grooves", "width_deg"))),
                 g.get("pressure", 0.0),
+                g.get("axial_fraction", 1.0),
             )
         )
     bearing = Bearing(profile, _require(b, "bearing", "length"), tuple(grooves))
