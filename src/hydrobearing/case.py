@@ -207,8 +207,9 @@ class CaseResult:
         d["eccentricity_ratio"] = e / bearing.clearance
         d.update(self.loads.to_dict())
         d["cavitation_iterations"] = self.solution.iterations
-        d["pressure_solves"] = 1
-        d["factorizations"] = self.solution.factorizations
+        if self.equilibrium is None:
+            d["pressure_solves"] = 1
+            d["factorizations"] = self.solution.factorizations
         d["converged"] = bool(self.solution.converged)
         d["message"] = self.solution.message
         if self.equilibrium is not None:

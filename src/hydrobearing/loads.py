@@ -8,7 +8,9 @@ Friction uses the thin-film wall shear on the rotor, τ = μ U / h + (h / 2 R_i)
 over the whole circumference (the cavitated region is taken as full film, as Petroff does: an upper bound
 of the Couette loss; a film-fraction model would need the Elrod/JFO mass-conserving formulation).
 Side flow is the axial volume flow leaving both end planes, ∮ C2 ∂p/∂z dθ (C2 = −R h³/12μ in the thin-film
-limit), with second-order one-sided derivatives at the ends.
+limit), with second-order one-sided derivatives at the ends. With Gumbel cavitation it is the flow of the
+clipped field, which (like the Gumbel model itself) does not conserve mass where the film cavitates; with
+Reynolds cavitation the discrete flow balances.
 """
 
 from __future__ import annotations
