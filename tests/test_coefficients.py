@@ -18,7 +18,7 @@ from hydrobearing.studies import ELLIPTICAL_OPERATION, WORN_OPERATION, paper_cas
 CAVITATION = ("gumbel", "reynolds")
 
 #: Ocvirk limit at L/D = 1/16 (thin film, Gumbel, 256 × 32): every term within 1 % (issue 3). Measured
-#: ≤ 0.6 %, the finite-L/D correction (it falls with L/D below).
+#: ≤ 0.32 %, the finite-L/D correction (it falls with L/D below).
 OCVIRK_TOL = 0.01
 #: Least-squares amplitude used for the method comparison, as a fraction of the clearance: the value
 #: recommended as the default (README, "Equilibrium and dynamic coefficients"). With Reynolds cavitation the

@@ -20,7 +20,7 @@ from hydrobearing.studies import ELLIPTICAL_OPERATION, WORN_OPERATION, paper_cas
 RESIDUAL_GOAL = 1e-8
 #: Pressure solves from a cold start on the paper's cases (the issue's goal; a count, not a timing).
 MAX_PRESSURE_SOLVES = 15
-#: Ocvirk limit at L/D = 1/16: epsilon and phi within 1 % (issue 3). Measured 0.5 % (ε) and 0.06 % (φ) on
+#: Ocvirk limit at L/D = 1/16: epsilon and phi within 1 % (issue 3). Measured 0.3 % (ε) and 0.01 % (φ) on
 #: 256 × 32: the remaining gap is the finite L/D itself (it falls with L/D, next test).
 OCVIRK_TOL = 0.01
 #: A rotation of the load by a whole number of grid steps maps the discrete problem onto itself, so the
