@@ -255,3 +255,35 @@ def test_case_file_example_runs():
     # L/D = 0.3: the finite bearing is within a few percent of the short-bearing ε = 0.2663, and above it
     # (the circumferential flow the short-bearing theory drops lowers the load capacity).
     assert 0.2663 < d["eccentricity_ratio"] < 0.2663 * 1.1
+
+
+@pytest.mark.xfail(
+    strict=True,
+    raises=ValueError,
+    reason="cavitation.solve_complementarity, when it stops at max_iterations, returns film = ~cavitated of the "
+    "*updated* active set with the factor of the previous one; the next solve_linear (Newton Jacobian) then "
+    "fails inside SuperLU with 'b is of incompatible size'",
+)
+def test_unconverged_reynolds_solve_is_reported_not_a_crash():
+    """An active-set iteration cut short (max_iterations = 2) must surface as a library error or as
+    converged = false — not as a ValueError from scipy, and not as a converged equilibrium."""
+    from hydrobearing.errors import HydrobearingError
+
+    case = paper_case("elliptical", preload=0.4, cavitation="reynolds")
+    data = {
+        "bearing": {
+            "geometry": "elliptical",
+            "preload": 0.4,
+            "stator_radius": 0.015,
+            "clearance": 9e-5,
+            "length": 0.02,
+        },
+        "fluid": {"viscosity": case.fluid.viscosity},
+        "operation": {"speed": case.speed, "load": case.load},
+        "model": {"cavitation": "reynolds", "max_iterations": 2},
+    }
+    try:
+        d = run_case(data)
+    except HydrobearingError:
+        return
+    assert not d["converged"]
