@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import os
 import tempfile
+import time
 from pathlib import Path
 
 from hydrobearing.datasets.runner import generate
@@ -53,26 +54,34 @@ def main() -> None:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for n in counts:
+            cpu0 = time.process_time()
             s = generate(spec, Path(tmp) / f"w{n}", workers=n, progress=False)
-            rows.append((n, s))
-    rate1 = next((s.samples_per_s for n, s in rows if n == 1), None)
+            parent_cpu = time.process_time() - cpu0
+            # In process, the parent's CPU time includes the solves; in a pool it is all overhead
+            # (planning, pickling, writing parts), and competes with the workers for the same cores.
+            overhead = parent_cpu - s.cpu_time if s.executor == "in-process" else parent_cpu
+            rows.append((n, s, s.cpu_time / s.computed, overhead / s.computed))
+    base = next(((s, c + o) for n, s, c, o in rows if n == 1), None)
     header = (
-        f"{'workers':>7}  {'executor':<13}{'samples':>8}{'ok':>6}{'wall s':>8}{'samples/s':>11}"
-        f"{'efficiency':>11}{'CPU ms/sample':>15}{'RSS/worker':>12}{'10k at rate':>13}{'10k ideal':>11}"
+        f"{'workers':>7}  {'executor':<13}{'samples':>8}{'ok':>5}{'wall s':>8}{'samples/s':>10}{'eff.':>7}"
+        f"{'solve CPU':>11}{'overhead':>10}{'CPU eff.':>10}{'RSS/worker':>12}{'10k at rate':>13}{'10k CPU':>9}"
     )
     print(header)
+    print(f"{'':>7}  {'':<13}{'':>8}{'':>5}{'':>8}{'':>10}{'':>7}{'ms/sample':>11}{'ms/sample':>10}")
     print("-" * len(header))
-    for n, s in rows:
-        eff = f"{s.samples_per_s / (n * rate1) * 100:.0f} %" if rate1 else "-"
-        cpu = s.cpu_time / s.computed
+    for n, s, cpu, overhead in rows:
+        eff = f"{s.samples_per_s / (n * base[0].samples_per_s) * 100:.0f} %" if base else "-"
+        cpu_eff = f"{base[1] / (cpu + overhead) * 100:.0f} %" if base else "-"
         print(
-            f"{n:>7}  {s.executor:<13}{s.computed:>8}{s.ok:>6}{s.wall_time:>8.1f}{s.samples_per_s:>11.2f}"
-            f"{eff:>11}{cpu * 1e3:>15.1f}{s.worker_peak_rss / 2**20:>8.0f} MiB"
-            f"{FULL_SAMPLES / s.samples_per_s / 60:>9.1f} min{FULL_SAMPLES * cpu / n / 60:>7.1f} min"
+            f"{n:>7}  {s.executor:<13}{s.computed:>8}{s.ok:>5}{s.wall_time:>8.1f}{s.samples_per_s:>10.2f}{eff:>7}"
+            f"{cpu * 1e3:>11.1f}{overhead * 1e3:>10.2f}{cpu_eff:>10}{s.worker_peak_rss / 2**20:>8.0f} MiB"
+            f"{FULL_SAMPLES / s.samples_per_s / 60:>9.1f} min{FULL_SAMPLES * (cpu + overhead) / n / 60:>5.1f} min"
         )
     print(
-        f"goal: {FULL_SAMPLES} samples in < {GOAL_S / 60:.0f} min on 2 cores, efficiency >= 90 %. "
-        "'10k ideal' = 10k x CPU time per sample / workers: the wall time on otherwise idle cores."
+        f"goal: {FULL_SAMPLES} samples in < {GOAL_S / 60:.0f} min on 2 cores, efficiency >= 90 %.\n"
+        "eff. = rate(N) / (N rate(1)) from wall times; on a machine busy with other work only the CPU columns "
+        "mean anything:\nCPU eff. = CPU per sample with 1 worker / (solve + overhead CPU per sample with N); "
+        "10k CPU = 10,000 x (solve + overhead) / N, the wall time on N otherwise idle cores."
     )
     print("(1 worker runs in the calling process: its RSS includes pandas and pyarrow)")
 
