@@ -32,6 +32,7 @@ from .evaluate import (
     ChunkResult,
     Evaluator,
     evaluate_chunk,
+    single_threaded,
     solve_sample,
 )
 from .lock import LOCK_NAME, locked
@@ -300,7 +301,7 @@ class _Run:
             context.set_forkserver_preload(["hydrobearing.datasets.evaluate", "hydrobearing.case"])
         else:  # pragma: no cover - Windows
             context = multiprocessing.get_context("spawn")
-        pool = ProcessPoolExecutor(max_workers=self.n_workers, mp_context=context)
+        pool = ProcessPoolExecutor(max_workers=self.n_workers, mp_context=context, initializer=single_threaded)
         return pool, lambda: pool.shutdown(wait=True, cancel_futures=True)
 
     def _submit(self, executor: Executor, queue: Any, pending: dict) -> bool:
