@@ -132,7 +132,8 @@ def test_smoke_same_results_in_process_pool_and_dask(smoke_dir, tmp_path):
     generate(SMOKE, tmp_path / "one", workers=1, progress=False)
     _assert_rows_close(load(tmp_path / "one"), pool, SOLVER_RTOL)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
-        generate(SMOKE, tmp_path / "dask", scheduler=cl.scheduler_address, progress=False)
+        argv = ["generate", str(SMOKE), "--out", str(tmp_path / "dask"), "--scheduler", cl.scheduler_address]
+        assert main([*argv, "--no-progress"]) == 0
     _assert_rows_close(load(tmp_path / "dask"), pool, SOLVER_RTOL)
 
 
