@@ -57,10 +57,17 @@ def resolve_tracking_uri(tracking_uri: str | None = None) -> str:
 
 def _configure(tracking_uri: str | None) -> str:
     uri = resolve_tracking_uri(tracking_uri)
+    registry = os.environ.get("MLFLOW_REGISTRY_URI") or uri
+    saved = {name: os.environ.get(name) for name in ("MLFLOW_TRACKING_URI", "MLFLOW_REGISTRY_URI")}
     mlflow.set_tracking_uri(uri)
-    # The model registry lives in the same store unless the user configured otherwise.
-    if not os.environ.get("MLFLOW_REGISTRY_URI"):
-        mlflow.set_registry_uri(uri)
+    mlflow.set_registry_uri(registry)
+    # MLflow also exports these URIs to the environment; undo that, so that a later call without a URI
+    # (and any subprocess, e.g. `mlflow models serve`) sees the user's settings, not the last store used.
+    for name, value in saved.items():
+        if value is None:
+            os.environ.pop(name, None)
+        else:
+            os.environ[name] = value
     return uri
 
 
