@@ -257,13 +257,6 @@ def test_case_file_example_runs():
     assert 0.2663 < d["eccentricity_ratio"] < 0.2663 * 1.1
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=ValueError,
-    reason="cavitation.solve_complementarity, when it stops at max_iterations, returns film = ~cavitated of the "
-    "*updated* active set with the factor of the previous one; the next solve_linear (Newton Jacobian) then "
-    "fails inside SuperLU with 'b is of incompatible size'",
-)
 def test_unconverged_reynolds_solve_is_reported_not_a_crash():
     """An active-set iteration cut short (max_iterations = 2) must surface as a library error or as
     converged = false — not as a ValueError from scipy, and not as a converged equilibrium."""

@@ -104,9 +104,10 @@ def solve_complementarity(
                 f"active set converged in {iteration} iterations",
             )
         cavitated = new_cavitated
+    # ``film`` is the set the last factor was made for (``cavitated`` already holds the next iterate's).
     return ComplementaritySolution(
         p,
-        ~cavitated,
+        film,
         lu,
         max_iterations,
         factorizations,

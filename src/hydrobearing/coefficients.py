@@ -26,9 +26,14 @@ from .loads import film_force
 from .options import COEFFICIENT_METHODS
 from .pressure import PressureSolution, solve_pressure
 
-#: Least-squares defaults: amplitude 1 % of the clearance and 16 samples per period agree with the
-#: perturbation method to < 0.05 % on the paper's cases (tests/test_coefficients.py).
-DEFAULT_AMPLITUDE = 0.01
+#: Least-squares defaults. The discrete force is only piecewise smooth in q (nodes enter and leave the
+#: cavitated region one by one), so a finite-amplitude fit measures a secant that differs from the derivative
+#: by a grid-dependent amount. Worst term difference from the perturbation method at 96 × 24 (measured):
+#: elliptical m = 0.4 with Reynolds cavitation 4.4 % at a = 1e-2 F, 0.57 % at 1e-3 F, 0.34 % at 1e-4 F;
+#: with Gumbel 1.0 % at 1e-2 F, 0.009 % at 1e-3 F; cylindrical Reynolds 0.20 % at 1e-3 F, 0.003 % at 1e-4 F.
+#: 1e-4 F keeps every paper case within 0.5 %, and the O(a²) nonlinearity and the rounding (~1e-16 R / a h)
+#: are both far below that. 16 samples per period: the fit is exact for any N ≥ 3 in the linear range.
+DEFAULT_AMPLITUDE = 1e-4
 DEFAULT_SAMPLES = 16
 
 

@@ -35,6 +35,16 @@ MIN_FILM_FRACTION = 2e-3
 #: Largest Newton step, as a fraction of the clearance (a trust radius).
 MAX_STEP_FRACTION = 0.25
 MAX_BACKTRACKS = 12
+#: The nested-iteration start: a grid 4× coarser each way (not below 32 × 8), solved to this residual.
+COARSE_FACTOR = 4
+COARSE_TOLERANCE = 1e-6
+
+
+def _coarse(grid: Grid) -> Grid | None:
+    n_theta, n_z = max(32, grid.n_theta // COARSE_FACTOR), max(8, grid.n_z // COARSE_FACTOR)
+    if n_theta * n_z * 4 > grid.n_theta * grid.n_z:
+        return None  # not coarse enough to pay for itself
+    return Grid(n_theta, n_z, grid.length)
 
 
 @dataclass(frozen=True, eq=False)
@@ -196,9 +206,41 @@ def find_equilibrium(
     load_vec = load_vector(w, load_angle)
     c = bearing.clearance
     floor = MIN_FILM_FRACTION * c
-    q = initial or initial_guess(bearing, fluid, grid, speed, load_vec)
-
     counts = {"pressure": 0, "factorizations": 0, "linear": 0}
+    start_message = ""
+    if initial is not None:
+        q = initial
+    else:
+        q = initial_guess(bearing, fluid, grid, speed, load_vec)
+        coarse_grid = _coarse(grid)
+        if coarse_grid is not None:
+            # Nested iteration: the equilibrium on a grid 4× coarser each way costs ~1/16 of a fine iteration per
+            # step and lands within a few % of the fine one, where Newton is already quadratic — measured on the
+            # paper's cases, 3 fine iterations instead of 5.
+            try:
+                coarse = find_equilibrium(
+                    bearing,
+                    fluid,
+                    coarse_grid,
+                    speed,
+                    w,
+                    load_angle,
+                    options,
+                    initial=q,
+                    tolerance=COARSE_TOLERANCE,
+                    max_iterations=max_iterations,
+                )
+            except (LoadCapacityError, ContactError):
+                coarse = None
+            if coarse is not None:
+                counts = {
+                    "pressure": coarse.pressure_solves,
+                    "factorizations": coarse.factorizations,
+                    "linear": coarse.linear_solves,
+                }
+                if coarse.converged and _film_at(bearing, grid, RotorPosition(*coarse.position)) > floor:
+                    q = RotorPosition(*coarse.position, q.tilt_x, q.tilt_y)
+                    start_message = f" (started from a {coarse_grid.n_theta}x{coarse_grid.n_z} grid)"
 
     def solve(position: RotorPosition, previous: PressureSolution | None) -> PressureSolution:
         start = None if previous is None or options.cavitation == "gumbel" else ~previous.active
@@ -214,7 +256,7 @@ def find_equilibrium(
     history = [residual]
     smallest_film = float(sol.film_thickness.min())
     message = ""
-    converged = residual <= tolerance
+    converged = residual <= tolerance and sol.converged
     iteration = 0
     while not converged and iteration < max_iterations:
         iteration += 1
@@ -248,7 +290,7 @@ def find_equilibrium(
                 continue
             trial_vec = film_force(trial_sol) + load_vec
             trial_res = float(np.linalg.norm(trial_vec) / w)
-            if trial_res < residual or not trial_sol.converged:
+            if trial_res < residual and trial_sol.converged:
                 sol, residual_vec, residual = trial_sol, trial_vec, trial_res
                 accepted = True
                 break
@@ -258,9 +300,12 @@ def find_equilibrium(
         if not accepted:
             message = f"line search failed at residual {residual:.3g}"
             break
-        converged = residual <= tolerance
+        converged = residual <= tolerance and sol.converged
+    if not sol.converged:
+        converged = False
+        message = f"pressure solve not converged: {sol.message}"
     if converged:
-        message = f"converged in {iteration} Newton iterations"
+        message = f"converged in {iteration} Newton iterations{start_message}"
     elif not message:
         message = f"not converged after {max_iterations} iterations (residual {residual:.3g})"
     return EquilibriumResult(
