@@ -373,3 +373,25 @@ def test_shipped_paper_comparison_configs_cover_both_surrogates_with_4000_traini
 def test_bad_configs_are_refused_before_any_work(table, message):
     with pytest.raises(InvalidParameterError, match=message):
         config_from_dict(table)
+
+
+def test_unit_sample_weights_change_nothing_and_zero_weights_free_an_output():
+    X, y = _smooth_problem(100, 0)
+    params = {"hidden_layers": [8], "max_epochs": 5, "patience": 5, "device": "cpu"}
+    plain = NeuralNetRegressor(**params).fit(X, y).predict(X)
+    ones = NeuralNetRegressor(**params).fit(X, y, sample_weight=np.ones_like(y)).predict(X)
+    np.testing.assert_array_equal(plain, ones)
+    # With no weight on the second output only the first one's error is in the loss, which is then smaller.
+    weights = np.column_stack([np.ones(len(y)), np.zeros(len(y))])
+    free = NeuralNetRegressor(**params).fit(X, y, sample_weight=weights)
+    assert free.history_["train_loss"][-1] < NeuralNetRegressor(**params).fit(X, y).history_["train_loss"][-1]
+    with pytest.raises(InvalidParameterError, match="sample_weight must be finite"):
+        NeuralNetRegressor(**params).fit(X, y, sample_weight=-np.ones_like(y))
+
+
+def test_dimensional_loss_weighting_is_for_the_network_only(frame):
+    with pytest.raises(InvalidParameterError, match="applies to the 'nn' surrogate only"):
+        BearingSurrogate("pce", loss_weighting="dimensional").fit(frame)
+    params = {"hidden_layers": [8], "max_epochs": 3, "device": "cpu"}
+    model = BearingSurrogate("nn", params, loss_weighting="dimensional").fit(frame.iloc[:200])
+    assert model.predict(frame.iloc[:3]).shape == (3, 11)  # ε, φ, the 8 coefficients and the flag

@@ -32,6 +32,7 @@ META = "surrogate.json"
 OUTSIDE = "outside_training_box"
 DEFAULT_INPUTS = ("speed", "load", "preload", "wear_depth")
 DEFAULT_LOG_INPUTS = ("speed", "load")
+LOSS_WEIGHTINGS = ("none", "dimensional")
 
 
 def check_fitted(estimator: Any, attribute: str) -> None:
@@ -109,6 +110,10 @@ class BearingSurrogate:
     clearance : float, optional
         Radial clearance F (m) of the dimensionless groups when ``clearance`` is not an input; by default
         read from the training frame's ``attrs["metadata"]``.
+    loss_weighting : {"none", "dimensional"}
+        ``nn`` only. ``dimensional`` weighs each learned K̄ (C̄, h_min/F) error by its factor to the
+        dimensional value, so the network minimizes the standardized error of K (C, h_min) itself — what
+        the test metrics score — while still learning the smoother dimensionless function.
     """
 
     def __init__(
@@ -120,6 +125,7 @@ class BearingSurrogate:
         dimensionless: bool = True,
         log_inputs: Sequence[str] = DEFAULT_LOG_INPUTS,
         clearance: float | None = None,
+        loss_weighting: str = "none",
     ) -> None:
         self.kind = kind
         self.params = params
@@ -128,6 +134,7 @@ class BearingSurrogate:
         self.dimensionless = dimensionless
         self.log_inputs = log_inputs
         self.clearance = clearance
+        self.loss_weighting = loss_weighting
 
     # ------------------------------------------------------------------ contract
     @property
@@ -173,6 +180,11 @@ class BearingSurrogate:
                 raise InvalidParameterError(f"log_inputs must be among inputs {inputs}; got {name!r}")
         if self.clearance is not None:
             check_positive("clearance", self.clearance, unit="m")
+        check_choice("loss_weighting", self.loss_weighting, LOSS_WEIGHTINGS)
+        if self.loss_weighting != "none" and self.kind != "nn":
+            raise InvalidParameterError(
+                f"loss_weighting {self.loss_weighting!r} applies to the 'nn' surrogate only; got kind {self.kind!r}"
+            )
 
     def _regressor(self):
         params = dict(self.params or {})
@@ -195,7 +207,7 @@ class BearingSurrogate:
             return X[:, list(self.inputs).index("clearance")]
         return np.full(len(X), np.nan if clearance is None else clearance)
 
-    def _frame_arrays(self, frame: pd.DataFrame, clearance: float | None) -> tuple[np.ndarray, np.ndarray]:
+    def _frame_arrays(self, frame: pd.DataFrame, clearance: float | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if not isinstance(frame, pd.DataFrame):
             raise InvalidParameterError(f"fit takes a pandas DataFrame; got {type(frame).__name__}")
         if "status" in frame:
@@ -212,7 +224,7 @@ class BearingSurrogate:
         load = frame["load"].to_numpy(dtype=float) if "load" in frame else np.ones(len(X))
         learned = to_learned(columns, speed, load, F, self.dimensionless)
         y = np.column_stack([learned[name] for name in self.target_names])
-        return X, y
+        return X, y, np.column_stack([columns[name] for name in self.outputs])
 
     def fit(self, frame: pd.DataFrame, validation: pd.DataFrame | None = None) -> BearingSurrogate:
         """Learn the outputs from the ``status == "ok"`` rows of ``frame``.
@@ -234,12 +246,28 @@ class BearingSurrogate:
                     "the dimensionless groups need the clearance: give clearance=F (m), add 'clearance' "
                     "to the inputs, or train on a frame whose attrs['metadata'] has the base case"
                 )
-        X, y = self._frame_arrays(frame, clearance)
-        X_val = y_val = None
+        X, y, y_dim = self._frame_arrays(frame, clearance)
+        X_val = y_val = y_dim_val = None
         if validation is not None:
-            X_val, y_val = self._frame_arrays(validation, clearance)
+            X_val, y_val, y_dim_val = self._frame_arrays(validation, clearance)
         regressor = self._regressor()
-        regressor.fit(X, y, X_val, y_val)
+        if self.loss_weighting == "dimensional":
+            # w = (dimensional / learned)² · (σ_learned / σ_dimensional)²: w · (Δz)² = (ΔK / σ_K)².
+            ratio = np.std(y, axis=0) / np.where(np.std(y_dim, axis=0) > 0, np.std(y_dim, axis=0), 1.0)
+
+            def weights(learned: np.ndarray, dimensional: np.ndarray) -> np.ndarray:
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    factor = np.where(learned != 0, dimensional / learned, 0.0)
+                # Where the learned value is 0 the factor is unknown: use the column's mean factor.
+                mean = np.nanmean(np.where(factor != 0, np.abs(factor), np.nan), axis=0)
+                factor = np.where(factor != 0, np.abs(factor), mean)
+                return (factor * ratio) ** 2
+
+            w = weights(y, y_dim)
+            w_val = None if y_val is None else weights(y_val, y_dim_val)
+            regressor.fit(X, y, X_val, y_val, sample_weight=w, sample_weight_val=w_val)
+        else:
+            regressor.fit(X, y, X_val, y_val)
         low, high = X.min(axis=0), X.max(axis=0)
         self.estimator_ = regressor
         self.clearance_ = None if clearance is None else float(clearance)
@@ -337,6 +365,7 @@ class BearingSurrogate:
             "dimensionless": bool(self.dimensionless),
             "log_inputs": list(self.log_inputs),
             "clearance": self.clearance_,
+            "loss_weighting": self.loss_weighting,
             "bounds": {k: list(v) for k, v in self.bounds_.items()},
             "n_train": int(self.n_train_),
             "hydrobearing_version": __version__,
@@ -368,6 +397,7 @@ class BearingSurrogate:
                 dimensionless=bool(meta["dimensionless"]),
                 log_inputs=tuple(meta["log_inputs"]),
                 clearance=meta["clearance"],
+                loss_weighting=meta.get("loss_weighting", "none"),
             )
             model._validate_params()
             bounds = {k: (float(v[0]), float(v[1])) for k, v in meta["bounds"].items()}

@@ -20,7 +20,7 @@ Layout (every table optional except ``[data]``; see ``training/*.toml``)::
     train_size = 4000                  # optional cap on the training rows (the rest stay unused)
     seed = 0
 
-    [nn]                               # NeuralNetRegressor arguments
+    [nn]                               # NeuralNetRegressor arguments, and loss_weighting
     [pce]                              # PolynomialChaosRegressor arguments
 
     [learning_curve]
@@ -163,9 +163,14 @@ class TrainingConfig:
 
         for table, cls in (("nn", NeuralNetRegressor), ("pce", PolynomialChaosRegressor)):
             allowed = set(inspect.signature(cls).parameters) - {"log_features"}
+            if table == "nn":
+                allowed.add("loss_weighting")
             check_keys(f"[{table}]", getattr(self, table), allowed)
+            params = {k: v for k, v in getattr(self, table).items() if k != "loss_weighting"}
+            if "loss_weighting" in getattr(self, table):
+                check_choice("nn.loss_weighting", self.nn["loss_weighting"], ("none", "dimensional"))
             try:
-                cls(**getattr(self, table))._validate_params()
+                cls(**params)._validate_params()
             except TypeError as exc:
                 raise InvalidParameterError(f"[{table}]: {exc}") from None
 

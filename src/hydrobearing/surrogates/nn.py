@@ -72,6 +72,15 @@ def _deterministic(seed: int, device: torch.device):
             torch.use_deterministic_algorithms(previous)
 
 
+def _check_weights(name: str, weights: np.ndarray | None, shape: tuple[int, int]) -> np.ndarray:
+    if weights is None:
+        return np.ones(shape)
+    weights = np.asarray(weights, dtype=float)
+    if weights.shape != shape or not np.all(np.isfinite(weights)) or np.any(weights < 0):
+        raise InvalidParameterError(f"{name} must be finite, >= 0 and of shape {shape}; got shape {weights.shape}")
+    return weights
+
+
 class NeuralNetRegressor:
     """Multilayer perceptron for multi-output regression.
 
@@ -171,13 +180,18 @@ class NeuralNetRegressor:
         y: np.ndarray,
         X_val: np.ndarray | None = None,
         y_val: np.ndarray | None = None,
+        sample_weight: np.ndarray | None = None,
+        sample_weight_val: np.ndarray | None = None,
     ) -> NeuralNetRegressor:
         """Train on ``X`` (n, n_inputs), ``y`` (n, n_outputs), early-stopping on the validation set.
 
         Without ``X_val``/``y_val``, ``validation_fraction`` of the rows are held out (seeded).
+        ``sample_weight`` (n, n_outputs), optional, weighs each squared error of the standardized targets
+        in the loss (and ``sample_weight_val`` in the validation loss); default 1.
         """
         self._validate_params()
         X, y = check_xy(X, y)
+        W = _check_weights("sample_weight", sample_weight, y.shape)
         for i in self.log_features:
             check_int("log_features index", i, 0, X.shape[1] - 1)
         if X_val is None or y_val is None:
@@ -186,12 +200,13 @@ class NeuralNetRegressor:
             n_val = max(1, round(self.validation_fraction * len(X)))
             if len(X) - n_val < 2:
                 raise InvalidParameterError(f"need at least 3 training rows for a validation hold-out; got {len(X)}")
-            X_val, y_val = X[order[:n_val]], y[order[:n_val]]
-            X, y = X[order[n_val:]], y[order[n_val:]]
+            X_val, y_val, W_val = X[order[:n_val]], y[order[:n_val]], W[order[:n_val]]
+            X, y, W = X[order[n_val:]], y[order[n_val:]], W[order[n_val:]]
         else:
             X_val, y_val = check_xy(X_val, y_val)
             if X_val.shape[1] != X.shape[1] or y_val.shape[1] != y.shape[1]:
                 raise InvalidParameterError("validation arrays must have the training arrays' columns")
+            W_val = _check_weights("sample_weight_val", sample_weight_val, y_val.shape)
 
         log = np.zeros(X.shape[1], dtype=bool)
         log[list(self.log_features)] = True
@@ -204,6 +219,10 @@ class NeuralNetRegressor:
 
         U, Z = tensor(input_scaler.transform(X)), tensor(output_scaler.transform(y))
         U_val, Z_val = tensor(input_scaler.transform(X_val)), tensor(output_scaler.transform(y_val))
+        W_t, W_val_t = tensor(W), tensor(W_val)
+
+        def loss_fn(prediction: torch.Tensor, target: torch.Tensor, weight: torch.Tensor) -> torch.Tensor:
+            return torch.mean(weight * (prediction - target) ** 2)
 
         with _deterministic(int(self.seed), device):
             network = _network(X.shape[1], self.hidden_layers, y.shape[1], self.activation).to(device)
@@ -219,7 +238,6 @@ class NeuralNetRegressor:
             else:
                 scheduler = None
             generator = torch.Generator(device="cpu").manual_seed(int(self.seed))
-            loss_fn = nn.MSELoss()
             best_loss, best_state, best_epoch, stale = math.inf, None, 0, 0
             history: dict[str, list[float]] = {"train_loss": [], "validation_loss": [], "learning_rate": []}
             n = len(U)
@@ -231,13 +249,13 @@ class NeuralNetRegressor:
                 for start in range(0, n, self.batch_size):
                     idx = order[start : start + self.batch_size]
                     optimizer.zero_grad(set_to_none=True)
-                    loss = loss_fn(network(U[idx]), Z[idx])
+                    loss = loss_fn(network(U[idx]), Z[idx], W_t[idx])
                     loss.backward()
                     optimizer.step()
                     total += float(loss.detach()) * len(idx)
                 network.eval()
                 with torch.no_grad():
-                    val_loss = float(loss_fn(network(U_val), Z_val))
+                    val_loss = float(loss_fn(network(U_val), Z_val, W_val_t))
                 history["train_loss"].append(total / n)
                 history["validation_loss"].append(val_loss)
                 history["learning_rate"].append(optimizer.param_groups[0]["lr"])

@@ -122,6 +122,7 @@ def usable_rows(frame: pd.DataFrame, config: TrainingConfig) -> tuple[pd.DataFra
 def _make_surrogate(config: TrainingConfig, kind: str, clearance: float | None, **overrides) -> BearingSurrogate:
     params = dict(config.nn if kind == "nn" else config.pce)
     params.update(overrides)
+    loss_weighting = params.pop("loss_weighting", "none")
     return BearingSurrogate(
         kind=kind,
         params=params,
@@ -130,6 +131,7 @@ def _make_surrogate(config: TrainingConfig, kind: str, clearance: float | None, 
         dimensionless=config.data.dimensionless,
         log_inputs=config.data.log_inputs,
         clearance=clearance,
+        loss_weighting=loss_weighting,
     )
 
 
