@@ -308,7 +308,8 @@ def _jsonable(obj: Any) -> Any:
     return obj
 
 
-def _markdown_table(frame: pd.DataFrame, floatfmt: str = ".4g") -> str:
+def markdown_table(frame: pd.DataFrame, floatfmt: str = ".4g") -> str:
+    """A DataFrame as a Markdown table (columns only; reset the index first to show it)."""
     cols = list(frame.columns)
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for _, row in frame.iterrows():
@@ -381,16 +382,16 @@ def write_report(result: UQResult, outdir: str | Path) -> dict[str, Path]:
     conf = round(100 * result.spec.confidence)
     lines += ["", f"## Statistics (CLT {conf} % intervals)", ""]
     cols = ["name", "mean", "mean_ci_low", "mean_ci_high", "std", "std_ci_low", "std_ci_high", "cov"]
-    lines.append(_markdown_table(stats[[*cols, "q05", "q50", "q95"]]))
+    lines.append(markdown_table(stats[[*cols, "q05", "q50", "q95"]]))
     if len(probs):
         lines += ["", f"## Threshold probabilities (Wilson {conf} % intervals)", ""]
-        lines.append(_markdown_table(probs[["name", "description", "count", "n", "probability", "ci_low", "ci_high"]]))
+        lines.append(markdown_table(probs[["name", "description", "count", "n", "probability", "ci_low", "ci_high"]]))
     if len(sobol):
         lines += ["", "## Sobol indices", ""]
         for s in result.sobol:
             if s.note:
                 lines.append(f"- {s.method}: {s.note}")
-        lines += ["", _markdown_table(sobol[["output", "input", "method", "first", "total"]], ".3f")]
+        lines += ["", markdown_table(sobol[["output", "input", "method", "first", "total"]], ".3f")]
     lines += ["", "Figures: convergence.png, histograms.png" + (", sobol.png" if result.sobol else ""), ""]
     paths["report"] = out / "report.md"
     paths["report"].write_text("\n".join(lines))
