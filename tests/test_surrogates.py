@@ -395,3 +395,15 @@ def test_dimensional_loss_weighting_is_for_the_network_only(frame):
     params = {"hidden_layers": [8], "max_epochs": 3, "device": "cpu"}
     model = BearingSurrogate("nn", params, loss_weighting="dimensional").fit(frame.iloc[:200])
     assert model.predict(frame.iloc[:3]).shape == (3, 11)  # ε, φ, the 8 coefficients and the flag
+
+
+def test_dimensional_conversion_does_not_depend_on_the_column_order(frame):
+    ok = frame[frame.status == "ok"].iloc[:50]
+    speed, load_ = ok["speed"].to_numpy(), ok["load"].to_numpy()
+    F = np.full(len(ok), CLEARANCE)
+    order = ("kxx", "eccentricity_ratio", "cxx", "kyy", "min_film", "cyy")  # groups not contiguous
+    learned = to_learned({n: ok[n].to_numpy() for n in order}, speed, load_, F, True)
+    table = np.column_stack(list(learned.values()))
+    back = to_dimensional(table, order, speed, load_, F, True, copy=False)
+    assert back is table  # scaled in place when asked
+    np.testing.assert_allclose(back, ok[list(order)].to_numpy(), rtol=ROUNDTRIP_RTOL)

@@ -33,6 +33,8 @@ OUTSIDE = "outside_training_box"
 DEFAULT_INPUTS = ("speed", "load", "preload", "wear_depth")
 DEFAULT_LOG_INPUTS = ("speed", "load")
 LOSS_WEIGHTINGS = ("none", "dimensional")
+# Below this many rows predict() assembles its frame column by column (measured faster), above as a block.
+_SMALL_BATCH = 256
 
 
 def check_fitted(estimator: Any, attribute: str) -> None:
@@ -280,7 +282,11 @@ class BearingSurrogate:
             missing = [c for c in self.inputs if c not in inputs.columns]
             if missing:
                 raise InvalidParameterError(f"query lacks input column(s) {missing}; need {list(self.inputs)}")
-            return inputs[list(self.inputs)].to_numpy(dtype=float), inputs.index
+            names = list(self.inputs)
+            if list(inputs.columns) == names:
+                return inputs.to_numpy(dtype=float), inputs.index  # one block already: no copy per column
+            # Column by column is several times faster than a column selection for small batches.
+            return np.column_stack([inputs[name].to_numpy(dtype=float) for name in names]), inputs.index
         if isinstance(inputs, Mapping):
             return self._query_array(pd.DataFrame({k: np.atleast_1d(v) for k, v in inputs.items()}))
         X = np.asarray(inputs, dtype=float)
@@ -316,13 +322,19 @@ class BearingSurrogate:
         speed = X[:, idx["speed"]] if "speed" in idx else np.ones(len(X))
         load = X[:, idx["load"]] if "load" in idx else np.ones(len(X))
         F = self._clearance_for(X, self.clearance_)
-        values = to_dimensional(learned, self.outputs, speed, load, F, self.dimensionless)
+        values = to_dimensional(learned, self.outputs, speed, load, F, self.dimensionless, copy=False)
         low = np.array([self.bounds_[n][0] for n in self.inputs])
         high = np.array([self.bounds_[n][1] for n in self.inputs])
         outside = ~np.all((X >= low) & (X <= high), axis=1)
-        data = {name: values[:, j] for j, name in enumerate(self.outputs)}
-        data[OUTSIDE] = outside
-        return pd.DataFrame(data, index=index)
+        if len(X) <= _SMALL_BATCH:
+            # pandas builds a frame from a dict of columns fastest for a few rows ...
+            data = {name: values[:, j] for j, name in enumerate(self.outputs)}
+            data[OUTSIDE] = outside
+            return pd.DataFrame(data, index=index)
+        # ... and wraps a 2-D block without copying it for many.
+        frame = pd.DataFrame(values, columns=list(self.outputs), index=index, copy=False)
+        frame[OUTSIDE] = outside
+        return frame
 
     def sobol_indices(self) -> pd.DataFrame:
         """First-order and total Sobol indices of each learned target, from the PCE coefficients.

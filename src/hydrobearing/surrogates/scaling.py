@@ -63,15 +63,27 @@ def to_dimensional(
     load: np.ndarray,
     clearance: np.ndarray,
     dimensionless: bool,
+    copy: bool = True,
 ) -> np.ndarray:
-    """Learned targets, shape (n, n_outputs) in ``output_names`` order → dimensional outputs, same shape."""
-    result = np.array(learned, dtype=float, copy=True)
+    """Learned targets, shape (n, n_outputs) in ``output_names`` order → dimensional outputs, same shape.
+
+    ``copy=False`` scales ``learned`` in place (a float64 array the caller owns).
+    """
+    result = np.array(learned, dtype=float, copy=True) if copy else learned
     if not dimensionless:
         return result
+    # One factor per group (stiffness, damping, film), applied to its columns together.
+    groups: dict[str, list[int]] = {}
     for j, name in enumerate(output_names):
-        factor = _factor(name, speed, load, clearance)
-        if factor is not None:
-            result[:, j] *= factor
+        key = "k" if name in STIFFNESS else "c" if name in DAMPING else name
+        if _factor(name, speed[:1], load[:1], clearance[:1]) is not None:
+            groups.setdefault(key, []).append(j)
+    for columns in groups.values():
+        factor = _factor(output_names[columns[0]], speed, load, clearance)
+        if columns == list(range(columns[0], columns[-1] + 1)):
+            result[:, columns[0] : columns[-1] + 1] *= factor[:, None]  # a view: no temporary copy
+        else:
+            result[:, columns] *= factor[:, None]
     return result
 
 
