@@ -163,7 +163,7 @@ def test_grooved_bore(cavitation):
     covered = np.zeros(result.case.grid.n_theta, bool)
     for g in result.case.bearing.grooves:
         covered |= g.covers(result.theta)
-    assert covered.sum() >= 2 * 5  # 20° at 3.75° per node
+    assert covered.sum() >= 2 * math.floor(math.radians(20.0) / result.case.grid.dtheta)  # 20° per groove
     assert np.allclose(result.pressure[covered, 1:-1], supply, rtol=1e-12)
     # The supply pressure adds to the film ahead of the pressure peak: the attitude angle drops by ~4°.
     shift = np.subtract(d["position"], run_case(base)["position"])
@@ -171,10 +171,10 @@ def test_grooved_bore(cavitation):
 
 
 @pytest.mark.parametrize("cavitation", CAVITATION)
-@pytest.mark.parametrize("turn_deg", [30.0, 135.0])
+@pytest.mark.parametrize("turn_deg", [45.0, 135.0])
 def test_position_rotates_with_the_load(cavitation, turn_deg):
-    """Cylindrical bore: turning the load by β turns the equilibrium by β (β a multiple of Δθ = 3.75° on the
-    96-node grid, so the discrete problem is the same) and ε, φ do not change."""
+    """Cylindrical bore: turning the load by β turns the equilibrium by β (β a multiple of Δθ on the default
+    grids, 5.625° and 2.8125°, so the discrete problem is the same) and ε, φ do not change."""
     down = paper_case("cylindrical", cavitation=cavitation)
     assert math.isclose((turn_deg / (360 / down.grid.n_theta)) % 1, 0.0, abs_tol=1e-12)
     beta = math.radians(turn_deg)

@@ -197,6 +197,66 @@ def stencil_residual(
     return out
 
 
+@dataclass(frozen=True, eq=False)
+class StencilPattern:
+    """Everything of the operator that depends only on the grid and on which nodes are prescribed.
+
+    Index arrays over the unknown rows (C order of the (n_theta, n_z) grid): their node (j, i), their four
+    neighbours, which neighbour couplings stay in the matrix, and the CSC structure with the permutation that
+    puts the COO values (diagonal, then the kept couplings) into CSC order — so assembling a new position only
+    computes values and scatters them, with no sorting.
+    """
+
+    free: np.ndarray  # (n_nodes,) unknown index or −1
+    fixed_pressure: np.ndarray  # (n_theta, n_z) Pa
+    j: np.ndarray
+    i: np.ndarray
+    west: np.ndarray  # (j − 1) mod n_theta of each row
+    neighbours: np.ndarray  # (4 n_rows,) node index of E, W, N, S couplings
+    in_matrix: np.ndarray  # (4 n_rows,) bool: coupling to an unknown
+    order: np.ndarray  # permutation of the COO values into CSC data order
+    indices: np.ndarray
+    indptr: np.ndarray
+
+
+@functools.lru_cache(maxsize=64)
+def stencil_pattern(grid: Grid, grooves: tuple, p_in: float, p_out: float) -> StencilPattern:
+    """The :class:`StencilPattern` for a grid, its grooves and end pressures (memoized: all immutable)."""
+    n_t, n_z = grid.shape
+    fixed = np.zeros((n_t, n_z))
+    fixed[:, 0] = p_in
+    fixed[:, -1] = p_out
+    is_fixed = np.zeros((n_t, n_z), bool)
+    is_fixed[:, [0, -1]] = True
+    if grooves:
+        g_mask, g_value = groove_pressure(grooves, grid.theta, grid.z, grid.length)
+        is_fixed |= g_mask
+        fixed[g_mask] = g_value[g_mask]
+    free = np.full(n_t * n_z, -1, dtype=np.int64)
+    unknown = ~is_fixed.ravel()
+    n_free = int(unknown.sum())
+    free[unknown] = np.arange(n_free)
+
+    idx = np.arange(n_t * n_z).reshape(n_t, n_z)
+    jj, ii = np.meshgrid(np.arange(n_t), np.arange(n_z), indexing="ij")
+    j_r, i_r = jj[~is_fixed], ii[~is_fixed]  # i_r in 1 … n_z − 2 on unknown rows
+    west = (j_r - 1) % n_t
+    nbrs = np.concatenate([idx[(j_r + 1) % n_t, i_r], idx[west, i_r], idx[j_r, i_r + 1], idx[j_r, i_r - 1]])
+    row = np.arange(n_free)
+    rows4 = np.tile(row, 4)
+    col = free[nbrs]
+    in_matrix = col >= 0
+    coo_rows = np.concatenate([row, rows4[in_matrix]])
+    coo_cols = np.concatenate([row, col[in_matrix]])
+    order = np.lexsort((coo_rows, coo_cols))  # CSC: by column, then row
+    indices = coo_rows[order]
+    indptr = np.searchsorted(coo_cols[order], np.arange(n_free + 1))
+    pattern = StencilPattern(free, fixed, j_r, i_r, west, nbrs, in_matrix, order, indices, indptr)
+    for name in pattern.__dataclass_fields__:
+        getattr(pattern, name).setflags(write=False)
+    return pattern
+
+
 def assemble(
     bearing: Bearing,
     position: RotorPosition,
@@ -209,64 +269,29 @@ def assemble(
 
     Raises :class:`~hydrobearing.errors.ContactError` where the film thickness is ≤ 0 at a node or a face.
     """
-    n_t, n_z = grid.shape
-    theta, z = grid.theta, grid.z
-
     r_o, r_i = grid_surfaces(bearing, position, grid, "node")
     h = r_o - r_i
-    _check_film(h, theta, z, "node")
+    _check_film(h, grid.theta, grid.z, "node")
     faces = face_coefficients(bearing, position, fluid, grid, speed, options)
     gt, gz, c0, ri_t = faces.g_theta, faces.g_z, faces.c0, faces.rotor
+    pat = stencil_pattern(grid, bearing.grooves, options.p_in, options.p_out)
+    j_r, i_r, west = pat.j, pat.i, pat.west
+    n_free = j_r.size
 
-    # Which nodes are unknown: not on an end plane, not inside a groove.
-    fixed = np.zeros((n_t, n_z))
-    fixed[:, 0] = options.p_in
-    fixed[:, -1] = options.p_out
-    is_fixed = np.zeros((n_t, n_z), bool)
-    is_fixed[:, [0, -1]] = True
-    if bearing.grooves:
-        g_mask, g_value = groove_pressure(bearing.grooves, theta, z, bearing.length)
-        is_fixed |= g_mask
-        fixed[g_mask] = g_value[g_mask]
-    free = np.full(n_t * n_z, -1, dtype=np.int64)
-    unknown = ~is_fixed.ravel()
-    n_free = int(unknown.sum())
-    free[unknown] = np.arange(n_free)
-
-    idx = np.arange(n_t * n_z).reshape(n_t, n_z)
-    jj, ii = np.meshgrid(np.arange(n_t), np.arange(n_z), indexing="ij")
-    rows_node = idx[~is_fixed]
-    j_r, i_r = jj[~is_fixed], ii[~is_fixed]
-    g_e = gt[j_r, i_r]
-    g_w = gt[(j_r - 1) % n_t, i_r]
-    g_n = gz[j_r, i_r]  # i_r <= n_z-2 on unknown rows
-    g_s = gz[j_r, i_r - 1]
-    nb_e = idx[(j_r + 1) % n_t, i_r]
-    nb_w = idx[(j_r - 1) % n_t, i_r]
-    nb_n = idx[j_r, i_r + 1]
-    nb_s = idx[j_r, i_r - 1]
-
-    row = free[rows_node]
-    diag = g_e + g_w + g_n + g_s
-    nbrs = np.concatenate([nb_e, nb_w, nb_n, nb_s])
-    vals = -np.concatenate([g_e, g_w, g_n, g_s])
-    rows4 = np.tile(row, 4)
-    col = free[nbrs]
-    to_matrix = col >= 0
-    matrix = sp.coo_matrix(
-        (
-            np.concatenate([diag, vals[to_matrix]]),
-            (np.concatenate([row, rows4[to_matrix]]), np.concatenate([row, col[to_matrix]])),
-        ),
-        shape=(n_free, n_free),
-    ).tocsc()
+    g_e, g_w = gt[j_r, i_r], gt[west, i_r]
+    g_n, g_s = gz[j_r, i_r], gz[j_r, i_r - 1]
+    couplings = -np.concatenate([g_e, g_w, g_n, g_s])
+    values = np.concatenate([g_e + g_w + g_n + g_s, couplings[pat.in_matrix]])
+    matrix = sp.csc_matrix((values[pat.order], pat.indices, pat.indptr), shape=(n_free, n_free))
     # Couplings to prescribed nodes move to the right-hand side: b -= a_ij p_j.
+    out = ~pat.in_matrix
+    rows4 = np.tile(np.arange(n_free), 4)
     rhs_fixed = -np.bincount(
-        rows4[~to_matrix], weights=vals[~to_matrix] * fixed.ravel()[nbrs[~to_matrix]], minlength=n_free
+        rows4[out], weights=couplings[out] * pat.fixed_pressure.ravel()[pat.neighbours[out]], minlength=n_free
     )
 
     def face_difference(face_values: np.ndarray) -> np.ndarray:
-        return (face_values[j_r, i_r] - face_values[(j_r - 1) % n_t, i_r]) / grid.dtheta
+        return (face_values[j_r, i_r] - face_values[west, i_r]) / grid.dtheta
 
     rhs_couette = face_difference(c0)
     # Squeeze (CONVENTIONS.md): C0 += r_i (ẋ sin θ − ẏ cos θ) at the θ-faces.
@@ -274,6 +299,7 @@ def assemble(
     ct = np.cos(grid.theta_half)[:, None]
     rhs_sx = face_difference(ri_t * st)
     rhs_sy = face_difference(-ri_t * ct)
+    free, fixed = pat.free, pat.fixed_pressure
 
     arrays = dict(
         free=free,

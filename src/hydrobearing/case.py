@@ -42,10 +42,12 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-#: Default grid (θ × z), from the grid study in the README: the coarsest at which ε, φ and every
-#: coefficient are within 1 % of a grid four times finer on the paper's cases.
-DEFAULT_N_THETA = 96
-DEFAULT_N_Z = 24
+#: Default grid (θ × z) per cavitation model, from the grid study in the README (benchmarks/sample.py): the
+#: coarsest at which ε, φ and every coefficient (each against the largest entry of its matrix) are within
+#: 1 % of the grid four times finer in each direction, on the paper's three cases. The Reynolds rupture line
+#: moves by whole nodes between grids, so it needs a finer grid than the Gumbel field.
+DEFAULT_GRIDS = {"gumbel": (64, 16), "reynolds": (128, 32)}
+DEFAULT_N_THETA, DEFAULT_N_Z = DEFAULT_GRIDS["gumbel"]
 
 _KEYS = {
     "bearing": {
@@ -152,9 +154,10 @@ def load_case(source: str | Path | Mapping[str, Any]) -> Case:
 
     f = _table(data, "fluid")
     fluid = Fluid(_require(f, "fluid", "viscosity"), f.get("density", 870.0))
-    gtab = _table(data, "grid", required=False)
-    grid = Grid(gtab.get("n_theta", DEFAULT_N_THETA), gtab.get("n_z", DEFAULT_N_Z), bearing.length)
     options = ModelOptions(**_table(data, "model", required=False))
+    gtab = _table(data, "grid", required=False)
+    n_theta, n_z = DEFAULT_GRIDS[options.cavitation]
+    grid = Grid(gtab.get("n_theta", n_theta), gtab.get("n_z", n_z), bearing.length)
     if options.p_in < options.p_cav or options.p_out < options.p_cav:
         raise InvalidParameterError(
             f"p_in and p_out must be >= p_cav ({options.p_cav:g} Pa); got {options.p_in:g}, {options.p_out:g}"

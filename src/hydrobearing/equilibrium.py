@@ -42,8 +42,10 @@ COARSE_TOLERANCE = 1e-6
 
 def _coarse(grid: Grid) -> Grid | None:
     n_theta, n_z = max(32, grid.n_theta // COARSE_FACTOR), max(8, grid.n_z // COARSE_FACTOR)
-    if n_theta * n_z * 4 > grid.n_theta * grid.n_z:
-        return None  # not coarse enough to pay for itself
+    # A coarse equilibrium costs ~9 ms of fixed per-call overhead and saves two fine iterations: measured, that
+    # pays from 128 × 32 on (47 vs 56 ms per sample) and loses below (27 vs 22 ms at 64 × 16).
+    if n_theta * n_z * 16 > grid.n_theta * grid.n_z:
+        return None
     return Grid(n_theta, n_z, grid.length)
 
 
@@ -211,8 +213,9 @@ def find_equilibrium(
     if initial is not None:
         q = initial
     else:
-        q = initial_guess(bearing, fluid, grid, speed, load_vec)
         coarse_grid = _coarse(grid)
+        # The start only needs the bore's gap to a fraction of F: scan it on the coarse grid when there is one.
+        q = initial_guess(bearing, fluid, coarse_grid or grid, speed, load_vec)
         if coarse_grid is not None:
             # Nested iteration: the equilibrium on a grid 4× coarser each way costs ~1/16 of a fine iteration per
             # step and lands within a few % of the fine one, where Newton is already quadratic — measured on the

@@ -185,9 +185,10 @@ def reynolds_coefficients(
     """(C0, C1, C2) in one pass (the shared series are evaluated once); see :func:`film_coefficients` and
     :func:`couette_coefficient` for units and signs."""
     check_choice("model", model, FILM_MODELS)
-    r_o, r_i, mu, speed = np.broadcast_arrays(
-        *(np.asarray(v, dtype=float) for v in (r_o, r_i, viscosity, surface_speed))
-    )
+    r_o, r_i = np.asarray(r_o, dtype=float), np.asarray(r_i, dtype=float)
+    mu, speed = np.asarray(viscosity, dtype=float), np.asarray(surface_speed, dtype=float)
+    if not (r_o.shape == r_i.shape and mu.ndim == 0 and speed.ndim == 0):  # the solver's case needs no copies
+        r_o, r_i, mu, speed = np.broadcast_arrays(r_o, r_i, mu, speed)
     if model == "classical":
         h = r_o - r_i
         h3 = h**3
