@@ -283,9 +283,7 @@ def test_long_bearing_forces_equal_integrated_pressure(eps, angle):
     n = np.array([math.cos(angle), math.sin(angle)])
     t = np.array([-n[1], n[0]])
     radial = 12 * mu * omega * r**3 * length * eps**2 / (c**2 * (2 + eps**2) * (1 - eps**2))
-    tangential = (
-        6 * math.pi * mu * omega * r**3 * length * eps / (c**2 * (2 + eps**2) * math.sqrt(1 - eps**2))
-    )
+    tangential = 6 * math.pi * mu * omega * r**3 * length * eps / (c**2 * (2 + eps**2) * math.sqrt(1 - eps**2))
     assert -(expected @ n) == pytest.approx(radial, rel=QUAD_TOL)
     assert expected @ t == pytest.approx(tangential, rel=QUAD_TOL)
 

@@ -28,9 +28,9 @@ def _printed_formulas(r_o, r_i, mu, surface_speed):
     half = mpmath.mpf(1) / 2 if m is mpmath else 0.5
     lo, li, lr = m.log(r_o), m.log(r_i), m.log(r_o / r_i)
     kappa = (r_o**2 * (lo - half) - r_i**2 * (li - half)) / (r_i**2 - r_o**2)
-    c1 = (
-        r_o**2 * lo - r_i**2 * li + (r_o**2 - r_i**2) * (kappa - 1) - 2 * r_o**2 * (lo + kappa - half) * lr
-    ) / (4 * mu)
+    c1 = (r_o**2 * lo - r_i**2 * li + (r_o**2 - r_i**2) * (kappa - 1) - 2 * r_o**2 * (lo + kappa - half) * lr) / (
+        4 * mu
+    )
     c2 = (
         -(r_i**2)
         / (8 * mu)
@@ -114,9 +114,7 @@ def test_classical_model_formulas():
     h = r_o - r_i
     c1, c2 = film.film_coefficients(r_o, r_i, MU, model="classical")
     c0 = film.couette_coefficient(r_o, r_i, SPEED, model="classical")
-    np.testing.assert_allclose(
-        [c1, c2, c0], [-(h**3) / (12 * MU * r_i), -r_i * h**3 / (12 * MU), -SPEED * h / 2]
-    )
+    np.testing.assert_allclose([c1, c2, c0], [-(h**3) / (12 * MU * r_i), -r_i * h**3 / (12 * MU), -SPEED * h / 2])
 
 
 def test_coefficients_are_negative():
@@ -167,8 +165,7 @@ def test_squeeze_sign_matches_film_thickness_rate():
     dt, dth = 1e-3, 1e-5
     dh_dt = (thickness(theta, dt) - thickness(theta, -dt)) / (2 * dt)
     d_dtheta = (
-        film.squeeze_coefficient(theta + dth, r_i, velocity)
-        - film.squeeze_coefficient(theta - dth, r_i, velocity)
+        film.squeeze_coefficient(theta + dth, r_i, velocity) - film.squeeze_coefficient(theta - dth, r_i, velocity)
     ) / (2 * dth)
     np.testing.assert_allclose(d_dtheta, -r_i * dh_dt, rtol=0, atol=SQUEEZE_TOL * r_i * np.hypot(*velocity))
 

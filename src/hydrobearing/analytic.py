@@ -72,9 +72,7 @@ def _check_position(position: Sequence[float], clearance: float) -> tuple[float,
     except (TypeError, ValueError) as exc:
         if isinstance(exc, InvalidParameterError):
             raise
-        raise InvalidParameterError(
-            f"position must be a pair (x, y) of finite numbers, m; got {position!r}"
-        ) from None
+        raise InvalidParameterError(f"position must be a pair (x, y) of finite numbers, m; got {position!r}") from None
     if math.hypot(x, y) >= clearance:
         raise ContactError(
             f"position must lie inside the clearance circle |position| < {clearance:g} m; "
