@@ -28,8 +28,8 @@ from hydrobearing.equilibrium import find_equilibrium
 from hydrobearing.studies import ELLIPTICAL_OPERATION, WORN_OPERATION, paper_case
 
 REPEATS = 5
-#: Least-squares amplitude (fraction of F) used for the timing, the value recommended as the default.
-LS_AMPLITUDE = 3e-5
+#: Least-squares amplitude (fraction of F) used for the timing, the default (coefficients.DEFAULT_AMPLITUDE).
+LS_AMPLITUDE = 1e-4
 COST_GRIDS = ((48, 12), (64, 16), (96, 24), (128, 32), (192, 48))
 STUDY_GRIDS = ((32, 8), (48, 12), (64, 16), (80, 20), (96, 24), (128, 32), (160, 40), (192, 48))
 REFINEMENT = 4
