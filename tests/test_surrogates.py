@@ -407,3 +407,11 @@ def test_dimensional_conversion_does_not_depend_on_the_column_order(frame):
     back = to_dimensional(table, order, speed, load_, F, True, copy=False)
     assert back is table  # scaled in place when asked
     np.testing.assert_allclose(back, ok[list(order)].to_numpy(), rtol=ROUNDTRIP_RTOL)
+
+
+def test_a_diverging_network_fit_is_an_error_not_a_silent_model():
+    from hydrobearing.errors import ConvergenceError
+
+    X, y = _smooth_problem(50, 0)
+    with pytest.raises(ConvergenceError, match="diverged"):
+        NeuralNetRegressor(learning_rate=1e30, max_epochs=3, device="cpu").fit(X, y * 1e30)

@@ -23,7 +23,7 @@ import torch
 from torch import nn
 
 from .._checks import check_choice, check_int, check_positive, check_range
-from ..errors import ArtifactError, InvalidParameterError
+from ..errors import ArtifactError, ConvergenceError, InvalidParameterError
 from . import _io
 from .base import check_fitted, check_xy
 from .scaling import InputScaler, OutputScaler
@@ -271,6 +271,10 @@ class NeuralNetRegressor:
                     stale += 1
                     if stale >= self.patience:
                         break
+            if best_state is None:
+                raise ConvergenceError(
+                    "network training diverged: the validation loss was never finite; lower learning_rate"
+                )
             network.load_state_dict(best_state)
 
         network = network.to("cpu").eval()
