@@ -211,3 +211,18 @@ def test_models_serve_answers_a_rest_query(tmp_path, server_training, mlflow_ser
     assert list(served.columns) == list(expected.columns)
     np.testing.assert_allclose(served[OUTPUTS].to_numpy(float), expected[OUTPUTS].to_numpy(float), rtol=SERVED_RTOL)
     assert served["outside_training_box"].tolist() == expected["outside_training_box"].tolist()
+
+
+def test_a_sqlite_store_keeps_its_artifacts_beside_the_database(tmp_path, monkeypatch):
+    elsewhere = tmp_path / "cwd"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    store = tmp_path / "store" / "runs.db"
+    store.parent.mkdir()
+    note = tmp_path / "note.txt"
+    note.write_text("x")
+    with tracking.start_run("beside the db", f"sqlite:///{store}") as run:
+        tracking.log_artifacts(note, "files")
+    assert tracking.list_artifacts(run.info.run_id, "files", f"sqlite:///{store}") == ["files/note.txt"]
+    assert list((tmp_path / "store" / "mlruns").rglob("note.txt"))
+    assert not (elsewhere / "mlruns").exists()

@@ -26,6 +26,7 @@ import contextlib
 import json
 import math
 import os
+import re
 import tempfile
 import time
 import warnings
@@ -76,6 +77,19 @@ def _client(tracking_uri: str | None) -> MlflowClient:
     return MlflowClient(tracking_uri=uri, registry_uri=os.environ.get("MLFLOW_REGISTRY_URI") or uri)
 
 
+def _ensure_experiment(name: str, uri: str) -> None:
+    # MLflow puts a SQLite store's artifacts under ./mlruns of whatever the working directory is; keep them
+    # beside the database file instead, so that a store named by path is self-contained.
+    if not uri.startswith("sqlite:///") or mlflow.get_experiment_by_name(name) is not None:
+        return
+    database = Path(uri[len("sqlite:///") :]).resolve()
+    folder = database.parent / "mlruns" / re.sub(r"[^\w.-]", "_", name)
+    try:
+        mlflow.create_experiment(name, artifact_location=folder.as_uri())
+    except mlflow.exceptions.MlflowException:
+        pass  # created meanwhile by another process: use it as it is
+
+
 @contextlib.contextmanager
 def start_run(
     experiment: str,
@@ -107,7 +121,8 @@ def start_run(
         exception) when the block exits.
     """
     if not nested:
-        _configure(tracking_uri)
+        uri = _configure(tracking_uri)
+        _ensure_experiment(experiment, uri)
         mlflow.set_experiment(experiment)
     with mlflow.start_run(run_name=run_name, nested=nested, tags=dict(tags or {})) as run:
         yield run
