@@ -415,3 +415,18 @@ def test_a_diverging_network_fit_is_an_error_not_a_silent_model():
     X, y = _smooth_problem(50, 0)
     with pytest.raises(ConvergenceError, match="diverged"):
         NeuralNetRegressor(learning_rate=1e30, max_epochs=3, device="cpu").fit(X, y * 1e30)
+
+
+def test_training_box_is_the_dataset_design_box(frame, nn_model):
+    """With the dataset's spec in the metadata the box is its design ranges (a design never reaches its
+    corners, so the rows' span would refuse e.g. wear_depth = 0); without metadata, the rows' span."""
+    from hydrobearing.surrogates.synthetic import DEFAULT_RANGES
+
+    assert nn_model.bounds == {k: (float(lo), float(hi)) for k, (lo, hi) in DEFAULT_RANGES.items()}
+    rows = frame.iloc[:400].copy()
+    rows.attrs = {"metadata": {"spec": {"base": frame.attrs["metadata"]["spec"]["base"]}}}
+    params = {"hidden_layers": [8], "max_epochs": 2, "patience": 1, "device": "cpu"}
+    span = BearingSurrogate("nn", params, outputs=OUTPUTS).fit(rows, frame.iloc[400:500]).bounds
+    ok = rows[rows["status"] == "ok"]
+    assert span["wear_depth"] == (ok["wear_depth"].min(), ok["wear_depth"].max())
+    assert span["wear_depth"][0] > DEFAULT_RANGES["wear_depth"][0]

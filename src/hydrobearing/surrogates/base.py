@@ -92,6 +92,17 @@ def clearance_from_metadata(metadata: Mapping[str, Any] | None) -> float | None:
     return None if value is None else float(value)
 
 
+def design_box_from_metadata(metadata: Mapping[str, Any] | None) -> dict[str, tuple[float, float]]:
+    """The design ranges {input: (low, high)} of a dataset's spec (``metadata["spec"]["inputs"]``), or {}."""
+    spec = (metadata or {}).get("spec") or {}
+    inputs = spec.get("inputs") if isinstance(spec, Mapping) else None
+    box = {}
+    for name, value in (inputs or {}).items():
+        if isinstance(value, (list, tuple)) and len(value) == 2:
+            box[name] = (float(value[0]), float(value[1]))
+    return box
+
+
 class BearingSurrogate:
     """Surrogate of the bearing solver: dataset inputs → equilibrium and dynamic coefficients.
 
@@ -270,7 +281,14 @@ class BearingSurrogate:
             regressor.fit(X, y, X_val, y_val, sample_weight=w, sample_weight_val=w_val)
         else:
             regressor.fit(X, y, X_val, y_val)
+        # The training box is the dataset's design box where the metadata has it (a sample design never
+        # reaches its corners exactly, so the rows' span would refuse e.g. wear_depth = 0 inside the design),
+        # widened to the rows' span, which is all a frame without metadata offers.
         low, high = X.min(axis=0), X.max(axis=0)
+        box = design_box_from_metadata(frame.attrs.get("metadata"))
+        for k, name in enumerate(self.inputs):
+            if name in box:
+                low[k], high[k] = min(low[k], box[name][0]), max(high[k], box[name][1])
         self.estimator_ = regressor
         self.clearance_ = None if clearance is None else float(clearance)
         self.bounds_ = {name: (float(lo), float(hi)) for name, lo, hi in zip(self.inputs, low, high, strict=True)}
