@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def _shrunk(tmp: Path) -> tuple[Path, Path, Path]:
     """Copies of the demo inputs with their sizes cut down (everything else as shipped)."""
     data = (ROOT / DEFAULT_DATASET_SPEC).read_text()
-    data = data.replace("samples = 1600", "samples = 48").replace(
+    data = data.replace("samples = 3000", "samples = 48").replace(
         "[base.fluid]", "[base.grid]\nn_theta = 32\nn_z = 8\n\n[base.fluid]"
     )
     (tmp / "datasets").mkdir()
@@ -30,7 +30,7 @@ def _shrunk(tmp: Path) -> tuple[Path, Path, Path]:
     training = (ROOT / DEFAULT_TRAINING).read_text()
     training = (
         training.replace("hidden_layers = [64, 64, 64]", "hidden_layers = [16, 16]")
-        .replace("max_epochs = 800", "max_epochs = 40")
+        .replace("max_epochs = 1500", "max_epochs = 40")
         .replace("orders = [2, 3, 4, 5, 6]", "orders = [1, 2]")
         .replace('solvers = ["lstsq", "lasso_lars"]', 'solvers = ["lstsq"]')
         .replace("sizes = [100, 300, 600]", "sizes = [20]")
