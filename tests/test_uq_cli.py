@@ -21,7 +21,7 @@ stator_radius = 0.015
 clearance = 90e-6
 length = 0.02
 preload = 0.4
-wear_depth = 10e-6   # inside the training box: its span is the LHS rows', not [0, 50 um]
+wear_depth = 10e-6   # inside the training box
 
 [case.fluid]
 viscosity = 0.05449

@@ -48,11 +48,6 @@ class Profile:
         """R_o(θ, z) − R_o, m."""
         return np.zeros(np.broadcast(np.asarray(theta), np.asarray(z)).shape)
 
-    def min_clearance(self) -> float:
-        """Smallest radial gap to a centred rotor over a fine θ sweep (z = 0), m."""
-        theta = np.linspace(0.0, 2 * math.pi, 4097)
-        return float(np.min(self.surface(theta, 0.0)) - self.rotor_radius)
-
 
 @dataclass(frozen=True)
 class Cylindrical(Profile):
