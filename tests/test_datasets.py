@@ -611,3 +611,41 @@ def test_plot_command_saves_one_figure_per_output(tmp_path, capsys):
 def test_info_command_on_a_missing_dataset_is_an_error(tmp_path, capsys):
     assert main(["datasets", "info", str(tmp_path / "nothing")]) == 2
     assert "error: no dataset in" in capsys.readouterr().err
+
+
+_TAKE_OVER = """
+import sys, time, warnings
+warnings.simplefilter("ignore")
+from hydrobearing.datasets.lock import acquire
+from hydrobearing.errors import DatasetError
+start = float(sys.argv[2])
+while time.time() < start:
+    pass
+try:
+    acquire(sys.argv[1])
+except DatasetError:
+    print("refused")
+else:
+    print("took")
+    time.sleep(1.0)
+"""
+
+
+def test_two_writers_taking_over_one_stale_lock_at_once_cannot_both_win(tmp_path):
+    """A stale lock (dead PID) is taken over under the kernel lock: of two processes that find it at the same
+    instant, exactly one wins, the other is refused. Repeated to give a race room to show."""
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    for attempt in range(5):
+        directory = tmp_path / f"d{attempt}"
+        directory.mkdir()
+        (directory / LOCK_NAME).write_text(json.dumps({"pid": dead.pid, "host": os.uname().nodename, "started": ""}))
+        start = f"{time.time() + 1.0:.3f}"
+        procs = [
+            subprocess.Popen(
+                [sys.executable, "-c", _TAKE_OVER, str(directory), start], stdout=subprocess.PIPE, text=True
+            )
+            for _ in range(2)
+        ]
+        outcomes = sorted(p.communicate(timeout=60)[0].strip() for p in procs)
+        assert outcomes == ["refused", "took"], outcomes

@@ -1,14 +1,17 @@
 """One writer per dataset directory: a lock file holding the writer's PID and host.
 
-The lock is created with ``O_CREAT | O_EXCL``, so two processes can never both create it. A lock left by
-a process that no longer runs on this host (a crash, a SIGKILL) is stale: the next writer takes it over
-with a warning. A lock from another host cannot be checked and is refused; the message says which
-process holds it and how to remove it.
+The writer holds an exclusive ``flock`` on the lock file for as long as it runs; the kernel drops it when the
+process dies, SIGKILL included, so deciding that a lock is stale and taking it over happen under that kernel
+lock and two writers can never both take over the same stale file. The file's content (PID, host, start time)
+is for people and for hosts where flock is not shared: a lock naming a live process on this host, or any
+process on another host, is refused even without a kernel lock; one naming a process that no longer runs
+here is stale and is taken over with a warning. The message says which process holds it and how to remove it.
 """
 
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import json
 import os
 import socket
@@ -60,6 +63,17 @@ def _lock_text() -> str:
     return json.dumps(info)
 
 
+# Open lock files of this process, by path: the descriptor carries the flock until release().
+_HELD: dict[Path, int] = {}
+
+
+def _refusal(directory: str | Path, path: Path, holder: LockInfo | None) -> DatasetError:
+    who = "another process" if holder is None else f"process {holder.pid} on {holder.host} (since {holder.started})"
+    return DatasetError(
+        f"dataset {directory} is locked by {who}; wait for it to finish, or delete {path} if that process is gone"
+    )
+
+
 def acquire(directory: str | Path) -> Path:
     """Take the lock on ``directory``.
 
@@ -74,39 +88,47 @@ def acquire(directory: str | Path) -> Path:
         Another live process (or a process on another host) holds the lock.
     """
     path = Path(directory) / LOCK_NAME
-    text = _lock_text()
-    for _ in range(3):
+    for _ in range(5):
+        fd = os.open(path, os.O_CREAT | os.O_RDWR, 0o644)
         try:
-            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-        except FileExistsError:
-            holder = read_lock(directory)
-            if holder is None:
-                # Being written this instant by another writer, or truncated by a crash mid-write.
-                time.sleep(0.05)
-                holder = read_lock(directory)
-            if holder is not None and (holder.host != socket.gethostname() or _pid_alive(holder.pid)):
-                raise DatasetError(
-                    f"dataset {directory} is locked by process {holder.pid} on {holder.host} "
-                    f"(since {holder.started}); wait for it to finish, or delete {path} if that process "
-                    "is gone"
-                ) from None
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise _refusal(directory, path, read_lock(directory)) from None
+        # The holder we raced with may have released (unlinked) the file between our open and our flock:
+        # then we hold a lock on a file nobody else will open — start again on the current one.
+        try:
+            same = os.fstat(fd).st_ino == os.stat(path).st_ino
+        except FileNotFoundError:
+            same = False
+        if not same:
+            os.close(fd)
+            continue
+        holder = read_lock(directory)
+        if holder is not None and (
+            holder.host != socket.gethostname() or (holder.pid != os.getpid() and _pid_alive(holder.pid))
+        ):
+            os.close(fd)
+            raise _refusal(directory, path, holder)
+        if holder is not None or os.fstat(fd).st_size:
             who = "an unreadable lock" if holder is None else f"process {holder.pid}, which is no longer running"
             warnings.warn(f"taking over the stale lock on {directory} left by {who}", stacklevel=2)
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(path)
-            continue
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
+        os.ftruncate(fd, 0)
+        os.write(fd, _lock_text().encode())
+        os.fsync(fd)
+        _HELD[path] = fd
         return path
     raise DatasetError(f"could not take the lock on {directory}: another writer keeps taking it")
 
 
 def release(path: Path) -> None:
-    """Remove the lock if this process still holds it."""
-    holder = read_lock(path.parent)
-    if holder is not None and holder.pid == os.getpid() and holder.host == socket.gethostname():
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(path)
+    """Remove the lock if this process holds it."""
+    fd = _HELD.pop(Path(path), None)
+    if fd is None:
+        return
+    with contextlib.suppress(FileNotFoundError):
+        os.unlink(path)  # unlink while still holding the flock, so no one takes over a file being removed
+    os.close(fd)
 
 
 @contextlib.contextmanager
