@@ -10,7 +10,7 @@ import pytest
 
 from hydrobearing import analytic
 from hydrobearing.case import solve_case
-from hydrobearing.coefficients import dynamic_coefficients
+from hydrobearing.coefficients import DEFAULT_AMPLITUDE, dynamic_coefficients
 from hydrobearing.loads import film_force
 from hydrobearing.pressure import solve_pressure
 from hydrobearing.studies import ELLIPTICAL_OPERATION, WORN_OPERATION, paper_case
@@ -20,12 +20,12 @@ CAVITATION = ("gumbel", "reynolds")
 #: Ocvirk limit at L/D = 1/16 (thin film, Gumbel, 256 × 32): every term within 1 % (issue 3). Measured
 #: ≤ 0.32 %, the finite-L/D correction (it falls with L/D below).
 OCVIRK_TOL = 0.01
-#: Least-squares amplitude used for the method comparison, as a fraction of the clearance: the value
-#: recommended as the default (README, "Equilibrium and dynamic coefficients"). With Reynolds cavitation the
-#: finite-amplitude fit sees film-rupture nodes switching on and off; at 96 × 24 the elliptical case agrees
-#: to 4.4 % at 1e-2, 0.57 % at 1e-3, 0.34 % at 1e-4 and exactly (no node switches) at 3e-5. Gumbel
-#: cavitation is smooth: 1e-3 already gives < 0.01 %.
-LS_AMPLITUDE = 3e-5
+#: Least-squares amplitude used for the method comparison, as a fraction of the clearance: the library
+#: default (README, "Equilibrium and dynamic coefficients"). With Reynolds cavitation the finite-amplitude fit
+#: sees film-rupture nodes switching on and off; at 96 × 24 the elliptical case agrees to 4.4 % at 1e-2,
+#: 0.57 % at 1e-3, 0.34 % at 1e-4 and exactly (no node switches) at 3e-5. Gumbel cavitation is smooth: 1e-3
+#: already gives < 0.01 %.
+LS_AMPLITUDE = DEFAULT_AMPLITUDE
 #: The two methods on every term (issue 3).
 METHOD_TOL = 0.005
 #: The linearization against central differences of the nonlinear force at δ = 1e-6 F: the truncation error
