@@ -15,7 +15,7 @@ from hydrobearing.surrogates.config import config_from_dict, load_config
 from hydrobearing.surrogates.metrics import score_outputs
 from hydrobearing.surrogates.nn import NeuralNetRegressor
 from hydrobearing.surrogates.pce import PolynomialChaosRegressor, legendre_table
-from hydrobearing.surrogates.scaling import InputScaler, to_dimensional, to_learned
+from hydrobearing.surrogates.scaling import DEFAULT_OUTPUTS, InputScaler, to_dimensional, to_learned
 from hydrobearing.surrogates.synthetic import (
     CLEARANCE,
     short_bearing_coefficients,
@@ -37,19 +37,7 @@ NN_R2_MIN = 0.999
 SYNTHETIC_PCE_R2_MIN = 0.99
 # The network computes in float32: kernels that sum in another order differ by a few float32 ulps.
 FLOAT32_RTOL = 1e-5
-OUTPUTS = (
-    "eccentricity_ratio",
-    "attitude_angle_deg",
-    "kxx",
-    "kxy",
-    "kyx",
-    "kyy",
-    "cxx",
-    "cxy",
-    "cyx",
-    "cyy",
-    "min_film",
-)
+OUTPUTS = (*DEFAULT_OUTPUTS, "min_film")  # ε, φ, the eight coefficients, and h_min
 
 
 @pytest.fixture(scope="module")

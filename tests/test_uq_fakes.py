@@ -9,20 +9,10 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from hydrobearing.uq.spec import OUTPUTS as UQ_OUTPUTS
+
 INPUTS = ("speed", "load", "preload", "wear_depth")
-OUTPUTS = (
-    "eccentricity_ratio",
-    "attitude_angle_deg",
-    "kxx",
-    "kxy",
-    "kyx",
-    "kyy",
-    "cxx",
-    "cxy",
-    "cyx",
-    "cyy",
-    "min_film",
-)
+OUTPUTS = UQ_OUTPUTS  # ε, φ, the eight coefficients and h_min: what the UQ layer propagates
 
 # y = intercept + slopes @ x, one row per output, columns in INPUTS order (SI).
 INTERCEPT = np.array([0.2, 60.0, 2e7, 1e7, -3e7, 3e7, 2e5, -5e4, -5e4, 3e5, 4e-5])

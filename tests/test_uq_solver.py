@@ -8,6 +8,7 @@ import pytest
 
 from hydrobearing.uq import SolverEvaluator, SurrogateEvaluator, compare_with_solver, sample_inputs, spec_from_dict
 from hydrobearing.uq.sampling import unit_samples
+from hydrobearing.uq.spec import OUTPUTS as UQ_OUTPUTS
 
 # The paper's comparison bearing, elliptical m = 0.4, on a coarse grid: the surrogate is checked
 # against the solver it was trained on, so the grid only has to be the same for both.
@@ -25,19 +26,7 @@ PARAMETERS = {
     "load": {"distribution": "truncnormal", "mean": 100.0, "std": 15.0, "lower": 62.0, "upper": 138.0},
     "preload": {"distribution": "uniform", "lower": 0.305, "upper": 0.495},
 }
-OUTPUTS = (
-    "eccentricity_ratio",
-    "attitude_angle_deg",
-    "kxx",
-    "kxy",
-    "kyx",
-    "kyy",
-    "cxx",
-    "cxy",
-    "cyx",
-    "cyy",
-    "min_film",
-)
+OUTPUTS = UQ_OUTPUTS  # ε, φ, the eight coefficients and h_min: what the UQ layer propagates
 
 
 def _spec(kind="solver", n=256, **over):
