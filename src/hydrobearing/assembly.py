@@ -28,7 +28,7 @@ from .film import reynolds_coefficients
 from .fluid import Fluid
 from .geometry.bearing import Bearing
 from .geometry.grooves import groove_pressure
-from .geometry.rotor import RotorPosition, rotor_surface
+from .geometry.rotor import RotorPosition, rotor_surface, rotor_surface_from_trig
 from .grid import Grid
 from .options import ModelOptions
 
@@ -94,9 +94,6 @@ def surfaces(
     return r_o, r_i
 
 
-_LOCATIONS = ("node", "theta_face", "z_face")
-
-
 @functools.lru_cache(maxsize=64)
 def _stator_on(bearing: Bearing, grid: Grid, where: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     # The stator does not move: an equilibrium iteration or a coefficient study evaluates it at the same
@@ -116,14 +113,12 @@ def _stator_on(bearing: Bearing, grid: Grid, where: str) -> tuple[np.ndarray, np
 def grid_surfaces(bearing: Bearing, position: RotorPosition, grid: Grid, where: str) -> tuple[np.ndarray, np.ndarray]:
     """Stator and rotor surfaces R_o, R_θ (m) on the grid's nodes, θ-faces or z-faces (``where``).
 
-    Same branch-free rotor surface as :func:`~hydrobearing.geometry.rotor.rotor_surface`, from cached cos/sin.
+    The rotor surface is :func:`~hydrobearing.geometry.rotor.rotor_surface_from_trig` on the cached cos/sin.
     """
     cos_t, sin_t, dz, r_o = _stator_on(bearing, grid, where)
     xc = position.x + position.tilt_x * dz
     yc = position.y + position.tilt_y * dz
-    across = yc * cos_t - xc * sin_t
-    r_i = xc * cos_t + yc * sin_t + np.sqrt(bearing.rotor_radius**2 - across**2)
-    return r_o, r_i
+    return r_o, rotor_surface_from_trig(cos_t, sin_t, xc, yc, bearing.rotor_radius)
 
 
 def _check_film(h: np.ndarray, theta: np.ndarray, z: np.ndarray, where: str) -> None:

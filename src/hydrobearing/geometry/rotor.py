@@ -58,9 +58,16 @@ def rotor_surface(
     """
     theta = np.asarray(theta, float)
     xc, yc = position.centre(z, length)
-    c, s = np.cos(theta), np.sin(theta)
-    along = xc * c + yc * s
-    across = yc * c - xc * s
+    return rotor_surface_from_trig(np.cos(theta), np.sin(theta), xc, yc, rotor_radius)
+
+
+def rotor_surface_from_trig(
+    cos_theta: np.ndarray, sin_theta: np.ndarray, xc: np.ndarray, yc: np.ndarray, rotor_radius: float
+) -> np.ndarray:
+    """:func:`rotor_surface` from cos θ, sin θ and the centre (x_c, y_c) at each point (m), broadcast —
+    for callers that keep the trigonometry of a fixed grid."""
+    along = xc * cos_theta + yc * sin_theta
+    across = yc * cos_theta - xc * sin_theta
     return along + np.sqrt(rotor_radius**2 - across**2)
 
 
