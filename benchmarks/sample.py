@@ -23,9 +23,9 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np
 
-from hydrobearing.coefficients import dynamic_coefficients
-from hydrobearing.equilibrium import find_equilibrium
-from hydrobearing.studies import ELLIPTICAL_OPERATION, WORN_OPERATION, paper_case
+from hydrobearing.dynamics.coefficients import dynamic_coefficients
+from hydrobearing.dynamics.equilibrium import find_equilibrium
+from hydrobearing.studies.sweep import ELLIPTICAL_OPERATION, WORN_OPERATION, paper_case
 
 REPEATS = 5
 #: Least-squares amplitude (fraction of F) used for the timing, the default (coefficients.DEFAULT_AMPLITUDE).

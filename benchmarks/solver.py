@@ -2,10 +2,10 @@
 
 Run: ``python benchmarks/solver.py [--quick]``. Prints two tables.
 
-1. Time and peak memory of one :func:`hydrobearing.pressure.solve_pressure` (assembly + factorization +
+1. Time and peak memory of one :func:`hydrobearing.reynolds.pressure.solve_pressure` (assembly + factorization +
    solve, Gumbel cavitation) at grids 32 × 8 … 512 × 128 (θ × z), beside a bare
    ``scipy.sparse.linalg.splu`` factor-and-solve of the same matrix with the same ordering and options as
-   :func:`hydrobearing.cavitation.factorize` (the floor: what any solver of this discretization must pay).
+   :func:`hydrobearing.reynolds.cavitation.factorize` (the floor: what any solver of this discretization must pay).
    Times are the best of several interleaved repeats (wall clock, ``time.perf_counter``). Peak memory is
    ``tracemalloc``'s peak in a separate, untimed run: it sees the numpy arrays (assembly, right-hand sides,
    fields) but not SuperLU's own C allocations, so the size of the L and U factors (values and row indices)
@@ -32,14 +32,14 @@ import scipy
 from scipy.sparse.linalg import splu
 
 import hydrobearing
-from hydrobearing import cavitation
-from hydrobearing.assembly import assemble
 from hydrobearing.case import load_case, solve_case
-from hydrobearing.grid import Grid
-from hydrobearing.loads import film_force
-from hydrobearing.pressure import solve_pressure
+from hydrobearing.reynolds import cavitation
+from hydrobearing.reynolds.assembly import assemble
+from hydrobearing.reynolds.grid import Grid
+from hydrobearing.reynolds.loads import film_force
+from hydrobearing.reynolds.pressure import solve_pressure
 
-#: The ordering and options of :func:`hydrobearing.cavitation.factorize`, repeated for the bare floor (checked
+#: The ordering and options of :func:`hydrobearing.reynolds.cavitation.factorize`, repeated for the bare floor (checked
 #: against its source at start-up so that the floor cannot silently drift from what the solver does).
 PERMC_SPEC = "MMD_AT_PLUS_A"
 SPLU_OPTIONS = {"SymmetricMode": True}

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from hydrobearing import analytic as an
+from hydrobearing.dynamics import analytic as an
 from hydrobearing.errors import ContactError, InvalidParameterError, LoadCapacityError
 
 # Friswell et al., Dynamics of Rotating Machines, example 5.5.1 (CONVENTIONS.md).

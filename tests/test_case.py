@@ -11,15 +11,15 @@ import numpy as np
 import pytest
 
 import hydrobearing
-from hydrobearing import analytic
 from hydrobearing.case import DEFAULT_N_THETA, DEFAULT_N_Z, load_case, run_case, solve_case
+from hydrobearing.dynamics import analytic
 from hydrobearing.errors import InvalidParameterError
-from hydrobearing.fluid import Fluid
 from hydrobearing.geometry import Bearing, Composite, Elliptical, RotorPosition, Worn
-from hydrobearing.grid import Grid
-from hydrobearing.loads import film_loads
-from hydrobearing.options import ModelOptions
-from hydrobearing.pressure import solve_pressure
+from hydrobearing.reynolds.fluid import Fluid
+from hydrobearing.reynolds.grid import Grid
+from hydrobearing.reynolds.loads import film_loads
+from hydrobearing.reynolds.options import ModelOptions
+from hydrobearing.reynolds.pressure import solve_pressure
 
 if sys.version_info >= (3, 11):
     import tomllib

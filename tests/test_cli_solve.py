@@ -9,7 +9,7 @@ import sys
 import pytest
 
 from hydrobearing.case import run_case
-from hydrobearing.cli import main
+from hydrobearing.commands.cli import main
 from hydrobearing.plots import FIELD_FIGURES
 
 CASE_AT_POSITION = """
@@ -128,7 +128,7 @@ def test_missing_file_exits_2(tmp_path, capsys):
 def test_console_entry_point(position_case):
     """The installed command line end to end, in a fresh interpreter."""
     done = subprocess.run(
-        [sys.executable, "-m", "hydrobearing.cli", "solve", str(position_case), "--json"],
+        [sys.executable, "-m", "hydrobearing.commands.cli", "solve", str(position_case), "--json"],
         capture_output=True,
         text=True,
         check=False,

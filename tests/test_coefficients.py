@@ -8,12 +8,12 @@ import math
 import numpy as np
 import pytest
 
-from hydrobearing import analytic
 from hydrobearing.case import solve_case
-from hydrobearing.coefficients import DEFAULT_AMPLITUDE, dynamic_coefficients
-from hydrobearing.loads import film_force
-from hydrobearing.pressure import solve_pressure
-from hydrobearing.studies import ELLIPTICAL_OPERATION, WORN_OPERATION, paper_case
+from hydrobearing.dynamics import analytic
+from hydrobearing.dynamics.coefficients import DEFAULT_AMPLITUDE, dynamic_coefficients
+from hydrobearing.reynolds.loads import film_force
+from hydrobearing.reynolds.pressure import solve_pressure
+from hydrobearing.studies.sweep import ELLIPTICAL_OPERATION, WORN_OPERATION, paper_case
 
 CAVITATION = ("gumbel", "reynolds")
 

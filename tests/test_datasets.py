@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hydrobearing.cli import main
+from hydrobearing.commands.cli import main
 from hydrobearing.datasets import load, load_pressure
 from hydrobearing.datasets.design import design_inputs, unit_design
 from hydrobearing.datasets.evaluate import OUTPUT_COLUMNS, case_for_sample, evaluate_sample, flatten_result

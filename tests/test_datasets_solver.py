@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from hydrobearing.case import run_case, solve_case
-from hydrobearing.cli import main
+from hydrobearing.commands.cli import main
 from hydrobearing.datasets import load, load_pressure
 from hydrobearing.datasets.design import design_inputs
 from hydrobearing.datasets.evaluate import OUTPUT_COLUMNS, case_for_sample, flatten_result

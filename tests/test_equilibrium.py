@@ -9,12 +9,12 @@ import re
 import numpy as np
 import pytest
 
-from hydrobearing import analytic
 from hydrobearing.case import load_case, run_case, solve_case
-from hydrobearing.equilibrium import MIN_FILM_FRACTION, find_equilibrium
+from hydrobearing.dynamics import analytic
+from hydrobearing.dynamics.equilibrium import MIN_FILM_FRACTION, find_equilibrium
 from hydrobearing.errors import LoadCapacityError
-from hydrobearing.loads import film_force
-from hydrobearing.studies import ELLIPTICAL_OPERATION, WORN_OPERATION, paper_case
+from hydrobearing.reynolds.loads import film_force
+from hydrobearing.studies.sweep import ELLIPTICAL_OPERATION, WORN_OPERATION, paper_case
 
 #: Newton's target. The issue asks for |f + W| / W <= 1e-8; the default tolerance is 1e-10.
 RESIDUAL_GOAL = 1e-8

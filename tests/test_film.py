@@ -6,8 +6,8 @@ import mpmath
 import numpy as np
 import pytest
 
-from hydrobearing import film
 from hydrobearing.errors import InvalidParameterError
+from hydrobearing.reynolds import film
 
 # The double evaluation starts from the same two floats r_o, r_i as the 60-digit reference, so the only
 # errors are its own roundings: h = r_o - r_i is exact, u = h / (r_o + r_i) is rounded twice, and C1, C2

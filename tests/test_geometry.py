@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from hydrobearing.errors import InvalidParameterError
-from hydrobearing.fluid import Fluid
 from hydrobearing.geometry import (
     Bearing,
     Composite,
@@ -23,7 +22,8 @@ from hydrobearing.geometry import (
     make_profile,
     rotor_surface,
 )
-from hydrobearing.grid import Grid
+from hydrobearing.reynolds.fluid import Fluid
+from hydrobearing.reynolds.grid import Grid
 
 RADIUS = 0.015  # m, the paper's elliptical and worn cases
 CLEARANCE = 9e-5  # m

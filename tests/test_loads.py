@@ -9,15 +9,15 @@ import math
 import numpy as np
 import pytest
 
-from hydrobearing import analytic
-from hydrobearing.assembly import surfaces
-from hydrobearing.film import couette_coefficient, film_coefficients
-from hydrobearing.fluid import Fluid
+from hydrobearing.dynamics import analytic
 from hydrobearing.geometry import Bearing, Composite, Cylindrical, Elliptical, Groove, RotorPosition, UserProfile, Worn
-from hydrobearing.grid import Grid
-from hydrobearing.loads import film_force, film_loads
-from hydrobearing.options import ModelOptions
-from hydrobearing.pressure import solve_pressure
+from hydrobearing.reynolds.assembly import surfaces
+from hydrobearing.reynolds.film import couette_coefficient, film_coefficients
+from hydrobearing.reynolds.fluid import Fluid
+from hydrobearing.reynolds.grid import Grid
+from hydrobearing.reynolds.loads import film_force, film_loads
+from hydrobearing.reynolds.options import ModelOptions
+from hydrobearing.reynolds.pressure import solve_pressure
 
 # The paper's elliptical case (CONVENTIONS.md).
 RADIUS, CLEARANCE, LENGTH, VISCOSITY, SPEED = 0.015, 9e-5, 0.02, 0.05449, 261.8
@@ -211,7 +211,7 @@ def _groove_inflow(solution) -> float:
 
     The face flux per unit length is q_θ = C1 ∂p/∂θ − C0 (Couette U h / 2 minus Poiseuille in the thin-film
     limit), with C0, C1 from the surfaces at the faces, integrated over z by the trapezoid rule. Computed
-    here from the field, independently of the side-flow code in :mod:`hydrobearing.loads`.
+    here from the field, independently of the side-flow code in :mod:`hydrobearing.reynolds.loads`.
     """
     grid, bearing, op = solution.grid, solution.bearing, solution.operator
     in_groove = op.free.reshape(grid.shape)[:, 1] < 0

@@ -12,9 +12,9 @@ from pathlib import Path
 
 import pytest
 
-from hydrobearing.cli import main
+from hydrobearing.commands.cli import main
+from hydrobearing.commands.pipeline import DEFAULT_DATASET_SPEC, DEFAULT_TRAINING, DEFAULT_UQ, run_demo
 from hydrobearing.errors import InvalidParameterError
-from hydrobearing.pipeline import DEFAULT_DATASET_SPEC, DEFAULT_TRAINING, DEFAULT_UQ, run_demo
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -8,14 +8,14 @@ import math
 import numpy as np
 import pytest
 
-from hydrobearing import analytic
+from hydrobearing.dynamics import analytic
 from hydrobearing.errors import ContactError, InvalidParameterError
-from hydrobearing.fluid import Fluid
 from hydrobearing.geometry import Bearing, Cylindrical, Elliptical, Groove, RotorPosition
-from hydrobearing.grid import Grid
-from hydrobearing.loads import film_force
-from hydrobearing.options import ModelOptions
-from hydrobearing.pressure import solve_pressure
+from hydrobearing.reynolds.fluid import Fluid
+from hydrobearing.reynolds.grid import Grid
+from hydrobearing.reynolds.loads import film_force
+from hydrobearing.reynolds.options import ModelOptions
+from hydrobearing.reynolds.pressure import solve_pressure
 
 # Friswell's example bearing (CONVENTIONS.md), whose length is varied for the short-bearing limit.
 SB_RADIUS, SB_CLEARANCE, SB_VISCOSITY, SB_SPEED = 0.05, 1e-4, 0.1, 157.08

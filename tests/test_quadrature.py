@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from hydrobearing.grid import Grid
-from hydrobearing.quadrature import load_force, load_force_gradient
+from hydrobearing.reynolds.grid import Grid
+from hydrobearing.reynolds.quadrature import load_force, load_force_gradient
 
 #: The rule is second order; the fitted slope on 64…512 nodes is within this of 2 (asymptotic already).
 ORDER_TOL = 0.1

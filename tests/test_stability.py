@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hydrobearing import analytic
-from hydrobearing.stability import is_stable, kxx_minus_kxy, lund_stability
+from hydrobearing.dynamics import analytic
+from hydrobearing.dynamics.stability import is_stable, kxx_minus_kxy, lund_stability
 
 #: Hand-computed values are exact rationals; only round-off separates them from the code.
 EXACT_TOL = 1e-12

@@ -10,11 +10,11 @@ import math
 import numpy as np
 import pytest
 
-from hydrobearing import cli
 from hydrobearing.case import run_case
+from hydrobearing.commands import cli
 from hydrobearing.errors import InvalidParameterError
 from hydrobearing.export.ross import ROSS_KEYS, ross_bearing_dict, write_ross_json
-from hydrobearing.studies import (
+from hydrobearing.studies.sweep import (
     COMPARISON_SPEEDS,
     PRELOADS,
     WEAR_DEPTHS,

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from hydrobearing.cli import main
+from hydrobearing.commands.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 # 48 solver samples on the smoke grid: a few seconds with one worker.

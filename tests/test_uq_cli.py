@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from hydrobearing.cli import main
+from hydrobearing.commands.cli import main
 
 SPEC = """
 name = "cli"

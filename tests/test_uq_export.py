@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 
+from hydrobearing.dynamics.stability import GRAVITY
 from hydrobearing.errors import ArtifactError, InvalidParameterError
-from hydrobearing.stability import GRAVITY
 from hydrobearing.uq import (
     SurrogateEvaluator,
     load_ross_export,

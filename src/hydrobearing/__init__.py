@@ -2,12 +2,12 @@
 
 Layers (each imports only those above it; the physics core never imports the ML layers):
 
-- core: ``errors``, ``_checks``, ``geometry``, ``fluid``, ``grid``, ``film``, ``assembly``, ``cavitation``,
-  ``pressure``, ``loads``, ``equilibrium``, ``coefficients``, ``stability``, ``case``
-- presentation: ``plots``, ``export``
+- core: ``errors``, ``_checks``, ``geometry`` (surfaces), ``reynolds`` (the film equation on one position),
+  ``dynamics`` (equilibrium, coefficients, stability), ``case`` (case files and results)
+- ``studies`` (sweeps, the paper's studies); presentation: ``plots``, ``export``
 - data: ``datasets`` (designs, parallel runner, Parquet store)
 - learning: ``surrogates`` (PyTorch network, polynomial chaos), ``tracking`` (MLflow)
-- ``uq`` (Monte Carlo, Sobol), ``cli``
+- ``uq`` (Monte Carlo, Sobol); ``commands`` (the command line and the main job)
 
 Frames, signs and formulas: CONVENTIONS.md (summarised in the README).
 """

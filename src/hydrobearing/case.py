@@ -26,16 +26,16 @@ from typing import Any
 import numpy as np
 
 from ._checks import check_finite, check_keys, check_positive
-from .coefficients import DynamicCoefficients, dynamic_coefficients
-from .equilibrium import EquilibriumResult, find_equilibrium
+from .dynamics.coefficients import DynamicCoefficients, dynamic_coefficients
+from .dynamics.equilibrium import EquilibriumResult, find_equilibrium
+from .dynamics.stability import GRAVITY, kxx_minus_kxy, lund_stability
 from .errors import InvalidParameterError
-from .fluid import Fluid
 from .geometry import Bearing, Groove, RotorPosition, make_profile
-from .grid import Grid
-from .loads import FilmLoads, film_loads
-from .options import ModelOptions
-from .pressure import PressureSolution, solve_pressure
-from .stability import GRAVITY, kxx_minus_kxy, lund_stability
+from .reynolds.fluid import Fluid
+from .reynolds.grid import Grid
+from .reynolds.loads import FilmLoads, film_loads
+from .reynolds.options import ModelOptions
+from .reynolds.pressure import PressureSolution, solve_pressure
 
 if sys.version_info >= (3, 11):
     import tomllib

@@ -1,4 +1,4 @@
-"""``hydrobearing demo``: the end-to-end main job (see :mod:`hydrobearing.pipeline`)."""
+"""``hydrobearing demo``: the end-to-end main job (see :mod:`hydrobearing.commands.pipeline`)."""
 
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from ..pipeline import DEFAULT_DATASET_SPEC, DEFAULT_TRAINING, DEFAULT_UQ, run_demo
+    from .pipeline import DEFAULT_DATASET_SPEC, DEFAULT_TRAINING, DEFAULT_UQ, run_demo
 
     run_demo(
         args.out,

@@ -75,7 +75,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _sweep(args: argparse.Namespace) -> int:
     from ..case import load_case
     from ..export.ross import write_ross_json
-    from ..studies import speed_sweep, threshold_speed
+    from ..studies.sweep import speed_sweep, threshold_speed
 
     case = load_case(args.case)
     table = speed_sweep(case, parse_speeds(args.speeds), method=args.method)
@@ -107,7 +107,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _paper(args: argparse.Namespace) -> int:
-    from ..studies import paper_studies
+    from ..studies.sweep import paper_studies
 
     grid = None
     if args.grid:

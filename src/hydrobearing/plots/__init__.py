@@ -2,7 +2,7 @@
 
 Each function takes a result and a path, writes the figure there and returns the path. The field figures
 (:mod:`hydrobearing.plots.field`) take a :class:`~hydrobearing.case.CaseResult` or a
-:class:`~hydrobearing.pressure.PressureSolution`.
+:class:`~hydrobearing.reynolds.pressure.PressureSolution`.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Figures of one pressure solution: the field over (θ, z), p(θ) and h(θ) at mid-length, the outlines.
 
 Every function takes a :class:`~hydrobearing.case.CaseResult` or a
-:class:`~hydrobearing.pressure.PressureSolution` and a path, saves a PNG there (parent folders are
+:class:`~hydrobearing.reynolds.pressure.PressureSolution` and a path, saves a PNG there (parent folders are
 created) and returns the path as a :class:`~pathlib.Path`. Figures are built on a bare
 :class:`matplotlib.figure.Figure` with the Agg canvas, so nothing touches pyplot's global state or needs
 a display. Angles are shown in degrees (θ counter-clockwise from +x, CONVENTIONS.md), pressures in MPa,
@@ -20,7 +20,7 @@ from matplotlib.figure import Figure
 
 from ..errors import InvalidParameterError
 from ..geometry.rotor import rotor_surface
-from ..pressure import PressureSolution
+from ..reynolds.pressure import PressureSolution
 
 #: Resolution of the saved figures, dots per inch.
 DPI = 120

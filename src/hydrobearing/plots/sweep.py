@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..geometry import Bearing
-from ..studies import DAMPING_NAMES, STIFFNESS_NAMES, SweepTable
+from ..studies.sweep import DAMPING_NAMES, STIFFNESS_NAMES, SweepTable
 
 _DPI = 120
 _LABELS = {

@@ -3,7 +3,7 @@
 - ``min_film_below``: the minimum film thickness is below ``thresholds.min_film_limit``;
 - ``kxx_minus_kxy_negative``: k_xx − k_xy < 0, the cross-coupled stiffness exceeds the direct one;
 - ``whirl_unstable``: at the running speed the rotor mass per bearing exceeds the bearing's critical
-  mass from Lund's stability analysis (``hydrobearing.stability.lund_stability``): m > m_crit.
+  mass from Lund's stability analysis (``hydrobearing.dynamics.stability.lund_stability``): m > m_crit.
 
 The mass per bearing is ``spec.rotor_mass_per_bearing`` or, when not given, each sample's load / g
 (a rigid rotor whose weight is the bearing load).
@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..stability import GRAVITY, lund_stability
+from ..dynamics.stability import GRAVITY, lund_stability
 from .montecarlo import Probability, event_probability
 from .spec import UQSpec
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ._checks import check_choice, check_finite, check_int, check_range
+from .._checks import check_choice, check_finite, check_int, check_range
 from .film import FILM_MODELS
 
 CAVITATION_MODELS = ("gumbel", "reynolds")

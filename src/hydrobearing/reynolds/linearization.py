@@ -7,9 +7,9 @@ so each sensitivity costs one triangular solve. The operator depends on q only t
 R_θ, so ∂r/∂q_k = Σ (∂r/∂coefficients)(∂coefficients/∂R_θ)(∂R_θ/∂q_k): ∂R_θ/∂q_k is analytic
 (:func:`~hydrobearing.geometry.rotor.rotor_surface_gradient`), the coefficient derivative a central difference
 in R_θ of the film functions (two evaluations, shared by both directions), and the residual is linear in the
-coefficients (:func:`~hydrobearing.assembly.stencil_residual`) — no assembly of a sparse matrix, no
+coefficients (:func:`~hydrobearing.reynolds.assembly.stencil_residual`) — no assembly of a sparse matrix, no
 factorization. ∂b/∂q̇ is exact (the squeeze term is linear in q̇). The force sensitivity is the closed-form
-gradient of the force quadrature (:mod:`hydrobearing.quadrature`) applied to ∂p.
+gradient of the force quadrature (:mod:`hydrobearing.reynolds.quadrature`) applied to ∂p.
 """
 
 from __future__ import annotations
@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..geometry.rotor import rotor_surface_gradient
 from .assembly import FaceCoefficients, face_coefficients, stencil_residual
-from .geometry.rotor import rotor_surface_gradient
 from .pressure import PressureSolution
 from .quadrature import load_force_gradient
 

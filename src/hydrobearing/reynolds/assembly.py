@@ -23,12 +23,12 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .errors import ContactError
+from ..errors import ContactError
+from ..geometry.bearing import Bearing
+from ..geometry.grooves import groove_pressure
+from ..geometry.rotor import RotorPosition, rotor_surface, rotor_surface_from_trig
 from .film import reynolds_coefficients
 from .fluid import Fluid
-from .geometry.bearing import Bearing
-from .geometry.grooves import groove_pressure
-from .geometry.rotor import RotorPosition, rotor_surface, rotor_surface_from_trig
 from .grid import Grid
 from .options import ModelOptions
 

@@ -56,7 +56,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._checks import check_choice
+from .._checks import check_choice
 
 __all__ = [
     "FILM_MODELS",

@@ -13,7 +13,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ._checks import check_int, check_positive
+from .._checks import check_int, check_positive
 
 #: Coarsest grid accepted. Below 16 angular nodes the film of a loaded bearing (converging wedge over a
 #: quarter turn) is described by a handful of points and forces are off by tens of percent.

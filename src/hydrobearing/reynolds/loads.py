@@ -2,7 +2,7 @@
 
 Forces (CONVENTIONS.md): f_x = −∫∫ p cos θ R_i dθ dz, f_y = −∫∫ p sin θ R_i dθ dz on the rotor, of the
 load-carrying pressure max(p − p_cav, 0) (a uniform p_cav gives no net force), integrated by
-:mod:`hydrobearing.quadrature` so that the force is smooth across the film-rupture line.
+:mod:`hydrobearing.reynolds.quadrature` so that the force is smooth across the film-rupture line.
 
 Friction uses the thin-film wall shear on the rotor, τ = μ U / h + (h / 2 R_i) ∂p/∂θ (Couette + Poiseuille),
 over the whole circumference (the cavitated region is taken as full film, as Petroff does: an upper bound

@@ -12,7 +12,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import InvalidParameterError
+from ..errors import InvalidParameterError
 
 #: Default inputs of the main job, relative to the repository root (where the README runs it).
 DEFAULT_DATASET_SPEC = Path("datasets/demo.toml")
@@ -54,9 +54,9 @@ def run_demo(
 
     Re-running resumes the dataset (finished chunks are kept) and starts new MLflow runs.
     """
-    from . import datasets, surrogates, uq
-    from .surrogates.config import load_config
-    from .surrogates.train import train
+    from .. import datasets, surrogates, uq
+    from ..surrogates.config import load_config
+    from ..surrogates.train import train
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -96,7 +96,7 @@ def run_demo(
 
 
 def _write_report(out: Path, summary, trained, result, uri: str, timings: dict[str, float]) -> Path:
-    from .uq.study import markdown_table
+    from ..uq.study import markdown_table
 
     lines = ["# hydrobearing main job", ""]
     lines += [

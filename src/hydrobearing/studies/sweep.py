@@ -6,7 +6,7 @@ where the rotor mass per bearing W / g crosses the critical mass. :func:`paper_s
 paper's three studies (elliptical preload, wear depth, and the cylindrical / elliptical / worn comparison
 against speed) as CSV files and figures, with the reference cases of CONVENTIONS.md.
 
-Radial and tangential force components follow :class:`hydrobearing.loads.FilmLoads`: radial along the line
+Radial and tangential force components follow :class:`hydrobearing.reynolds.loads.FilmLoads`: radial along the line
 of centres, positive from the stator centre towards the rotor centre (a film pushing the rotor back has a
 negative radial component); tangential across it, positive in the direction of rotation.
 """
@@ -23,17 +23,17 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import check_choice, check_positive
-from .case import Case, load_case
-from .coefficients import DEFAULT_AMPLITUDE, dynamic_coefficients
-from .equilibrium import find_equilibrium
-from .errors import HydrobearingError, InvalidParameterError
-from .geometry import Bearing, make_profile
-from .geometry.rotor import RotorPosition
-from .grid import Grid
-from .loads import film_loads
-from .options import COEFFICIENT_METHODS
-from .stability import GRAVITY, kxx_minus_kxy, lund_stability
+from .._checks import check_choice, check_positive
+from ..case import Case, load_case
+from ..dynamics.coefficients import DEFAULT_AMPLITUDE, dynamic_coefficients
+from ..dynamics.equilibrium import find_equilibrium
+from ..dynamics.stability import GRAVITY, kxx_minus_kxy, lund_stability
+from ..errors import HydrobearingError, InvalidParameterError
+from ..geometry import Bearing, make_profile
+from ..geometry.rotor import RotorPosition
+from ..reynolds.grid import Grid
+from ..reynolds.loads import film_loads
+from ..reynolds.options import COEFFICIENT_METHODS
 
 #: Names of the eight coefficients in [[xx, xy], [yx, yy]] order, as columns and in the ROSS layout.
 STIFFNESS_NAMES = ("kxx", "kxy", "kyx", "kyy")
@@ -407,7 +407,7 @@ def paper_studies(
         written[key] = _write_columns(out / f"{key}.csv", cols)
 
     if figures:
-        from .plots import sweep as sweep_plots
+        from ..plots import sweep as sweep_plots
 
         written.update(
             sweep_plots.parameter_study_figures(

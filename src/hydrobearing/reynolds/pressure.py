@@ -11,11 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..geometry.bearing import Bearing
+from ..geometry.rotor import RotorPosition
 from .assembly import FilmOperator, assemble
 from .cavitation import factorize, solve_complementarity
 from .fluid import Fluid
-from .geometry.bearing import Bearing
-from .geometry.rotor import RotorPosition
 from .grid import Grid
 from .options import ModelOptions
 

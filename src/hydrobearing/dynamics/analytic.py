@@ -35,8 +35,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
-from ._checks import check_choice, check_finite, check_positive, check_range
-from .errors import ContactError, InvalidParameterError, LoadCapacityError
+from .._checks import check_choice, check_finite, check_positive, check_range
+from ..errors import ContactError, InvalidParameterError, LoadCapacityError
 
 __all__ = [
     "SHORT_BEARING_CAVITATION",

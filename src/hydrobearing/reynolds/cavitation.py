@@ -2,7 +2,7 @@
 
 Find p with p ≥ p_cav, w = A p − b ≥ 0 and (p − p_cav)·w = 0: the discrete obstacle problem whose solution
 has p = p_cav and zero pressure gradient at the film rupture boundary. A is the symmetric M-matrix of
-:mod:`hydrobearing.assembly`, for which the primal–dual active-set method (Hintermüller, Ito & Kunisch, SIAM
+:mod:`hydrobearing.reynolds.assembly`, for which the primal–dual active-set method (Hintermüller, Ito & Kunisch, SIAM
 J. Optim. 13, 2003; a semismooth Newton method) converges monotonically in a finite number of steps, each
 one sparse factorization of the film (non-cavitated) sub-system. It is exact at convergence: nothing is
 relaxed, so the stated tolerance only absorbs rounding. Projected SOR would need thousands of sweeps in

@@ -1,7 +1,7 @@
 """The static equilibrium: the rotor position at which the film force balances the load.
 
 Newton's method on F(q) = f(q) + W = 0 (W the load vector on the rotor), with the film stiffness
-−∂f/∂q from the linearized Reynolds equation (:mod:`hydrobearing.linearization`) as the Jacobian: one
+−∂f/∂q from the linearized Reynolds equation (:mod:`hydrobearing.reynolds.linearization`) as the Jacobian: one
 factorization and two triangular solves per iteration, no blind finite differences of the nonlinear
 problem. Steps are limited to a trust radius and backtracked until the rotor stays strictly inside the
 film (h_min above a floor) and |F| decreases. The start is a closed-form estimate for a plain bearing
@@ -17,17 +17,17 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from ._checks import check_finite, check_int, check_positive, check_range
-from .assembly import grid_surfaces
-from .errors import ContactError, LoadCapacityError
-from .fluid import Fluid
-from .geometry.bearing import Bearing
-from .geometry.rotor import RotorPosition
-from .grid import Grid
-from .linearization import force_sensitivity
-from .loads import film_force
-from .options import ModelOptions
-from .pressure import PressureSolution, solve_pressure
+from .._checks import check_finite, check_int, check_positive, check_range
+from ..errors import ContactError, LoadCapacityError
+from ..geometry.bearing import Bearing
+from ..geometry.rotor import RotorPosition
+from ..reynolds.assembly import grid_surfaces
+from ..reynolds.fluid import Fluid
+from ..reynolds.grid import Grid
+from ..reynolds.linearization import force_sensitivity
+from ..reynolds.loads import film_force
+from ..reynolds.options import ModelOptions
+from ..reynolds.pressure import PressureSolution, solve_pressure
 
 #: Smallest film allowed during the iteration, as a fraction of the clearance. Below it the pressure peak
 #: is narrower than any practical grid resolves; a load that needs a thinner film is refused.

@@ -3,7 +3,7 @@
 f = f0 − K Δq − C Δq̇, so K_ij = −∂f_i/∂q_j and C_ij = −∂f_i/∂q̇_j. Two methods:
 
 ``"perturbation"``
-    The linearized Reynolds equation (:mod:`hydrobearing.linearization`): four triangular solves against the
+    The linearized Reynolds equation (:mod:`hydrobearing.reynolds.linearization`): four triangular solves against the
     factor of the base solution — no new factorization.
 ``"least-squares"``
     The seed paper's harmonic perturbation: x = x0 + a sin(ω_p t) (then y), ``samples`` instants over one
@@ -20,11 +20,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import check_choice, check_int, check_range
-from .linearization import force_sensitivity
-from .loads import film_force
-from .options import COEFFICIENT_METHODS
-from .pressure import PressureSolution, solve_pressure
+from .._checks import check_choice, check_int, check_range
+from ..reynolds.linearization import force_sensitivity
+from ..reynolds.loads import film_force
+from ..reynolds.options import COEFFICIENT_METHODS
+from ..reynolds.pressure import PressureSolution, solve_pressure
 
 #: Least-squares defaults. The discrete force is only piecewise smooth in q (nodes enter and leave the
 #: cavitated region one by one), so a finite-amplitude fit measures a secant that differs from the derivative

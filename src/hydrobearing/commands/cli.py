@@ -10,8 +10,8 @@ import argparse
 import importlib
 import sys
 
-from . import __version__
-from .errors import HydrobearingError
+from .. import __version__
+from ..errors import HydrobearingError
 
 # Modules that define ``register(subparsers)``; missing optional layers are skipped.
 _COMMAND_MODULES = (
