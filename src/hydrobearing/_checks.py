@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Iterable
 from typing import Any
 
@@ -22,7 +23,13 @@ def _fmt(x: float) -> str:
 
 
 def check_finite(name: str, value: Any) -> float:
-    """Return ``value`` as a float, refusing non-numbers, NaN and infinities."""
+    """Return ``value`` as a float, refusing non-numbers, NaN and infinities.
+
+    Booleans and strings are refused rather than coerced: ``float(True)`` is 1 and ``float("261.8")`` parses,
+    so ``stator_radius = true`` or ``speed = "261.8"`` in a TOML file would otherwise solve silently.
+    """
+    if isinstance(value, (bool, np.bool_, str, bytes)) or not isinstance(value, (numbers.Real, np.ndarray)):
+        raise InvalidParameterError(f"{name} must be a finite number; got {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError):

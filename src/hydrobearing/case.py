@@ -17,7 +17,6 @@ Unknown tables or keys and out-of-range values are refused before any solve.
 from __future__ import annotations
 
 import math
-import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,22 +24,22 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import check_finite, check_keys, check_positive
+from . import config
+from ._checks import check_finite, check_keys
 from .dynamics.coefficients import DynamicCoefficients, dynamic_coefficients
 from .dynamics.equilibrium import EquilibriumResult, find_equilibrium
 from .dynamics.stability import GRAVITY, kxx_minus_kxy, lund_stability
 from .errors import InvalidParameterError
 from .geometry import Bearing, Groove, RotorPosition, make_profile
+from .names import COEFFICIENTS, INPUTS, OUTPUTS
 from .reynolds.fluid import Fluid
 from .reynolds.grid import Grid
 from .reynolds.loads import FilmLoads, film_loads
 from .reynolds.options import ModelOptions
 from .reynolds.pressure import PressureSolution, solve_pressure
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
+#: Dimensionless coefficient columns, K̄ then C̄, in the order of COEFFICIENTS.
+BARS = tuple(f"{n}_bar" for n in COEFFICIENTS)
 
 #: Default grid (θ × z) per cavitation model, from the grid study in the README (benchmarks/sample.py): the
 #: coarsest at which ε, φ and every coefficient (each against the largest entry of its matrix) are within
@@ -87,21 +86,22 @@ class Case:
 
 
 def _table(data: Mapping[str, Any], name: str, required: bool = True) -> dict:
-    if name not in data:
-        if required:
-            raise InvalidParameterError(f"case must have a [{name}] table")
-        return {}
-    t = data[name]
-    if not isinstance(t, Mapping):
-        raise InvalidParameterError(f"[{name}] must be a table; got {type(t).__name__}")
-    check_keys(f"[{name}]", t, _KEYS[name])
-    return dict(t)
+    return config.table(data, name, _KEYS[name], required=required, where="case")
 
 
 def _require(table: dict, where: str, key: str) -> Any:
     if key not in table:
         raise InvalidParameterError(f"[{where}] {key} is required")
     return table[key]
+
+
+def _number(table: dict, key: str, default: Any = None) -> float:
+    """The input ``key`` of ``table`` checked against its range in the table of names (required when
+    ``default`` is None)."""
+    value = table[key] if key in table else default
+    if value is None:
+        raise InvalidParameterError(f"[{INPUTS[key].table}] {key} is required")
+    return INPUTS[key].check(value)
 
 
 def _pair(value: Any, name: str) -> tuple[float, float]:
@@ -113,27 +113,23 @@ def _pair(value: Any, name: str) -> tuple[float, float]:
 def load_case(source: str | Path | Mapping[str, Any]) -> Case:
     """Parse and validate a case from a TOML path or a dict (see the module docstring)."""
     if isinstance(source, Mapping):
-        data = dict(source)
-    else:
-        path = Path(source)
-        if not path.is_file():
-            raise InvalidParameterError(f"case file must exist; got {str(path)!r}")
-        with path.open("rb") as fh:
-            try:
-                data = tomllib.load(fh)
-            except tomllib.TOMLDecodeError as exc:
-                raise InvalidParameterError(f"case file {str(path)!r} is not valid TOML: {exc}") from None
+        return _build_case(dict(source))
+    with config.in_file(source):
+        return _build_case(config.read_toml(source, "case file"))
+
+
+def _build_case(data: dict[str, Any]) -> Case:
     check_keys("case", data, _KEYS)
     b = _table(data, "bearing")
-    radius = check_positive("stator_radius", _require(b, "bearing", "stator_radius"), unit="m")
-    clearance = check_positive("clearance", _require(b, "bearing", "clearance"), unit="m")
+    radius = _number(b, "stator_radius")
+    clearance = _number(b, "clearance")
     profile = make_profile(
         b.get("geometry", "cylindrical"),
         radius,
         clearance,
-        preload=b.get("preload", 0.0),
-        wear_depth=b.get("wear_depth", 0.0),
-        wear_angle=math.radians(check_finite("wear_angle_deg", b.get("wear_angle_deg", 0.0))),
+        preload=_number(b, "preload", 0.0),
+        wear_depth=_number(b, "wear_depth", 0.0),
+        wear_angle=math.radians(_number(b, "wear_angle_deg", 0.0)),
     )
     grooves = []
     for k, g in enumerate(b.get("grooves", [])):
@@ -150,10 +146,10 @@ def load_case(source: str | Path | Mapping[str, Any]) -> Case:
                 g.get("axial_fraction", 1.0),
             )
         )
-    bearing = Bearing(profile, _require(b, "bearing", "length"), tuple(grooves))
+    bearing = Bearing(profile, _number(b, "length"), tuple(grooves))
 
     f = _table(data, "fluid")
-    fluid = Fluid(_require(f, "fluid", "viscosity"), f.get("density", 870.0))
+    fluid = Fluid(_number(f, "viscosity"), _number(f, "density", 870.0))
     options = ModelOptions(**_table(data, "model", required=False))
     gtab = _table(data, "grid", required=False)
     n_theta, n_z = DEFAULT_GRIDS[options.cavitation]
@@ -164,7 +160,7 @@ def load_case(source: str | Path | Mapping[str, Any]) -> Case:
         )
 
     op = _table(data, "operation")
-    speed = check_positive("speed", _require(op, "operation", "speed"), unit="rad/s")
+    speed = _number(op, "speed")
     tilt = _pair(op.get("tilt", [0.0, 0.0]), "tilt")
     has_pos, has_load = "position" in op, "load" in op
     if has_pos == has_load:
@@ -174,8 +170,8 @@ def load_case(source: str | Path | Mapping[str, Any]) -> Case:
         x, y = _pair(op["position"], "position")
         position = RotorPosition(x, y, *tilt)
     else:
-        load = check_positive("load", op["load"], unit="N")
-    load_angle = math.radians(check_finite("load_angle_deg", op.get("load_angle_deg", -90.0)))
+        load = _number(op, "load")
+    load_angle = math.radians(_number(op, "load_angle_deg", -90.0))
     return Case(bearing, fluid, grid, options, speed, position, load, load_angle, tilt, str(data.get("name", "")))
 
 
@@ -220,9 +216,7 @@ class CaseResult:
             w, speed, c = case.load, case.speed, bearing.clearance
             d.update(eq.to_dict())
             d["load"] = w
-            d["sommerfeld"] = (
-                case.fluid.viscosity * speed * bearing.length * bearing.stator_radius**3 / (math.pi * w * c**2)
-            )
+            d["sommerfeld"] = sommerfeld(case)
             k_bar, c_bar = kc.dimensionless(w, c, speed)
             d["stiffness"] = kc.stiffness.tolist()
             d["damping"] = kc.damping.tolist()
@@ -241,6 +235,57 @@ class CaseResult:
             d["factorizations"] = eq.factorizations + kc.factorizations
             d["linear_solves"] = eq.linear_solves + kc.linear_solves
         return d
+
+
+    def to_row(self) -> dict[str, float]:
+        """The result as one flat row of :data:`hydrobearing.names.OUTPUTS` columns (SI; the 2 × 2 matrices
+        flattened row-wise, ``kxy`` = K[0, 1]); NaN where a value does not apply (no equilibrium, no whirl
+        onset for ``whirl_ratio``), +inf for the critical mass of a bearing stable at any mass.
+        Datasets and studies both take their rows from here."""
+        loads, pos = self.loads, self.solution.position
+        row: dict[str, float] = dict.fromkeys(OUTPUTS, math.nan)
+        row.update(
+            x=pos.x,
+            y=pos.y,
+            eccentricity_ratio=math.hypot(pos.x, pos.y) / self.case.bearing.clearance,
+            fx=loads.force[0],
+            fy=loads.force[1],
+            force_radial=loads.force_radial,
+            force_tangential=loads.force_tangential,
+            min_film=loads.min_film,
+            min_film_bar=loads.min_film / self.case.bearing.clearance,
+            max_pressure=loads.max_pressure,
+            friction_torque=loads.friction_torque,
+            power_loss=loads.power_loss,
+            side_flow=loads.side_flow,
+            pressure_solves=1,
+            factorizations=self.solution.factorizations,
+        )
+        if self.equilibrium is not None:
+            eq, kc, case = self.equilibrium, self.coefficients, self.case
+            k_bar, c_bar = kc.dimensionless(case.load, case.bearing.clearance, case.speed)
+            for names, values in ((COEFFICIENTS, (kc.stiffness, kc.damping)), (BARS, (k_bar, c_bar))):
+                row.update(zip(names, np.concatenate([v.ravel() for v in values]).tolist(), strict=True))
+            stab = lund_stability(kc.stiffness, kc.damping, case.speed)
+            row.update(
+                attitude_angle_deg=math.degrees(eq.attitude_angle),
+                sommerfeld=sommerfeld(case),
+                whirl_ratio=float(stab["whirl_ratio"]),
+                critical_mass=float(stab["critical_mass"]),
+                kxx_minus_kxy=float(kxx_minus_kxy(kc.stiffness)),
+                kyy_minus_kyx=float(kc.stiffness[1, 1] - kc.stiffness[1, 0]),
+                iterations=eq.iterations,
+                residual=eq.residual,
+                pressure_solves=eq.pressure_solves + kc.pressure_solves,
+                factorizations=eq.factorizations + kc.factorizations,
+            )
+        return row
+
+
+def sommerfeld(case: Case) -> float:
+    """Sommerfeld number S = μ ω L R³ / (π W F²) of a case with a load (docs/conventions.md)."""
+    b = case.bearing
+    return case.fluid.viscosity * case.speed * b.length * b.stator_radius**3 / (math.pi * case.load * b.clearance**2)
 
 
 def solve_case(source: str | Path | Mapping[str, Any] | Case) -> CaseResult:

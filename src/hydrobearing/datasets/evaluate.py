@@ -23,74 +23,15 @@ from typing import Any
 import numpy as np
 
 from ..errors import HydrobearingError
-from .spec import INPUT_PATHS
+from ..names import COUNTS, DATASET_OUTPUTS, INPUTS, unit
 
 Evaluator = Callable[[dict, bool], tuple[dict, "dict[str, np.ndarray] | None"]]
 
-#: Flat scalar outputs, in column order (names from the JSON contract; matrices flattened row-wise).
-OUTPUT_COLUMNS: tuple[str, ...] = (
-    "x",
-    "y",
-    "eccentricity_ratio",
-    "attitude_angle_deg",
-    "sommerfeld",
-    "fx",
-    "fy",
-    "kxx",
-    "kxy",
-    "kyx",
-    "kyy",
-    "cxx",
-    "cxy",
-    "cyx",
-    "cyy",
-    "kxx_bar",
-    "kxy_bar",
-    "kyx_bar",
-    "kyy_bar",
-    "cxx_bar",
-    "cxy_bar",
-    "cyx_bar",
-    "cyy_bar",
-    "min_film",
-    "max_pressure",
-    "friction_torque",
-    "power_loss",
-    "side_flow",
-    "whirl_ratio",
-    "critical_mass",
-    "kxx_minus_kxy",
-    "iterations",
-    "pressure_solves",
-    "factorizations",
-    "residual",
-)
+#: Flat scalar outputs, in column order (names, units: :mod:`hydrobearing.names`; matrices flattened row-wise).
+OUTPUT_COLUMNS: tuple[str, ...] = DATASET_OUTPUTS
 #: Output columns that are counts (stored as nullable int64).
-COUNT_COLUMNS = ("iterations", "pressure_solves", "factorizations")
-OUTPUT_UNITS = {
-    "x": "m",
-    "y": "m",
-    "eccentricity_ratio": "",
-    "attitude_angle_deg": "deg",
-    "sommerfeld": "",
-    "fx": "N",
-    "fy": "N",
-    **{f"k{ij}": "N/m" for ij in ("xx", "xy", "yx", "yy")},
-    **{f"c{ij}": "N·s/m" for ij in ("xx", "xy", "yx", "yy")},
-    **{f"{kc}{ij}_bar": "" for kc in "kc" for ij in ("xx", "xy", "yx", "yy")},
-    "min_film": "m",
-    "max_pressure": "Pa",
-    "friction_torque": "N·m",
-    "power_loss": "W",
-    "side_flow": "m³/s",
-    "whirl_ratio": "",
-    "critical_mass": "kg",
-    "kxx_minus_kxy": "N/m",
-    "iterations": "",
-    "pressure_solves": "",
-    "factorizations": "",
-    "residual": "",
-}
+COUNT_COLUMNS = tuple(n for n in OUTPUT_COLUMNS if n in COUNTS)
+OUTPUT_UNITS = {name: unit(name) for name in OUTPUT_COLUMNS}
 STATUS_OK = "ok"
 STATUS_FAILED = "failed"
 _IJ = ("xx", "xy", "yx", "yy")
@@ -104,7 +45,7 @@ _MATRICES = {
 
 
 def case_for_sample(base: Mapping[str, Any], inputs: Mapping[str, float]) -> dict:
-    """The base case with a sample's inputs put in place (see :data:`~.spec.INPUT_PATHS`).
+    """The base case with a sample's inputs put in place (each at its :attr:`hydrobearing.names.Input.path`).
 
     Parameters
     ----------
@@ -120,39 +61,45 @@ def case_for_sample(base: Mapping[str, Any], inputs: Mapping[str, float]) -> dic
     """
     case = copy.deepcopy(dict(base))
     for name, value in inputs.items():
-        table, key = INPUT_PATHS[name]
+        table, key = INPUTS[name].path
         case.setdefault(table, {})[key] = float(value)
     return case
 
 
 def flatten_result(result: Mapping[str, Any]) -> dict[str, float | int | None]:
-    """Map a ``run_case`` result dict onto :data:`OUTPUT_COLUMNS`.
+    """Map a result onto :data:`OUTPUT_COLUMNS`: a flat row (:meth:`hydrobearing.case.CaseResult.to_row`, what
+    the default evaluator returns) or a ``run_case`` JSON dict (a user evaluator's).
 
-    Vectors and 2 × 2 matrices are flattened (``stiffness[0][1]`` -> ``kxy``); a missing value or None
-    (e.g. ``whirl_ratio`` of a bearing with no whirl) becomes NaN, counts become int (or None).
+    Vectors and 2 × 2 matrices of a JSON dict are flattened (``stiffness[0][1]`` -> ``kxy``); a missing value or
+    None (e.g. ``whirl_ratio`` of a bearing with no whirl) becomes NaN, counts become int (or None).
     """
     flat: dict[str, float | int | None] = {}
     for key, names in _PAIRS.items():
-        vec = result.get(key)
-        for k, name in enumerate(names):
-            flat[name] = _as_float(vec[k] if vec is not None else None)
+        if key in result:
+            vec = result[key]
+            for k, name in enumerate(names):
+                flat[name] = _as_float(vec[k] if vec is not None else None)
     for key, pattern in _MATRICES.items():
-        mat = result.get(key)
-        for k, ij in enumerate(_IJ):
-            flat[pattern.format(ij)] = _as_float(mat[k // 2][k % 2] if mat is not None else None)
+        if key in result:
+            mat = result[key]
+            for k, ij in enumerate(_IJ):
+                flat[pattern.format(ij)] = _as_float(mat[k // 2][k % 2] if mat is not None else None)
     for name in OUTPUT_COLUMNS:
         if name in flat:
             continue
         value = result.get(name)
         if name in COUNT_COLUMNS:
-            flat[name] = None if value is None else int(value)
+            flat[name] = None if value is None or value != value else int(value)
         else:
             flat[name] = _as_float(value)
     return {name: flat[name] for name in OUTPUT_COLUMNS}
 
 
 def _as_float(value: Any) -> float:
-    return math.nan if value is None else float(value)
+    # None (JSON null) and ±inf (a critical mass of a bearing stable at any mass) are stored as NaN, as the
+    # JSON contract writes them: a Parquet column and the metadata's ranges stay finite-or-missing.
+    v = math.nan if value is None else float(value)
+    return v if math.isfinite(v) else math.nan
 
 
 def solve_sample(case: dict, keep_pressure: bool) -> tuple[dict, dict[str, np.ndarray] | None]:
@@ -168,21 +115,27 @@ def solve_sample(case: dict, keep_pressure: bool) -> tuple[dict, dict[str, np.nd
     Returns
     -------
     result : dict
-        The JSON contract of :func:`hydrobearing.case.run_case`.
+        The flat row of :meth:`hydrobearing.case.CaseResult.to_row`, with ``converged`` and ``message``.
     field : dict or None
         ``pressure`` ndarray (n_theta, n_z) Pa, ``theta`` (n_theta,) rad, ``z`` (n_z,) m.
     """
-    from ..case import run_case, solve_case
+    from ..case import solve_case
 
-    if keep_pressure:
-        solved = solve_case(case)
-        field = {
-            "pressure": np.asarray(solved.pressure, dtype=float),
-            "theta": np.asarray(solved.theta, dtype=float),
-            "z": np.asarray(solved.z, dtype=float),
-        }
-        return solved.to_dict(), field
-    return run_case(case), None
+    solved = solve_case(case)
+    eq = solved.equilibrium
+    row = {
+        **solved.to_row(),
+        "converged": bool(solved.solution.converged and (eq is None or eq.converged)),
+        "message": eq.message if eq is not None else solved.solution.message,
+    }
+    if not keep_pressure:
+        return row, None
+    field = {
+        "pressure": np.asarray(solved.pressure, dtype=float),
+        "theta": np.asarray(solved.theta, dtype=float),
+        "z": np.asarray(solved.z, dtype=float),
+    }
+    return row, field
 
 
 def evaluate_sample(

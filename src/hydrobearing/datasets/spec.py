@@ -50,46 +50,20 @@ from pathlib import Path
 from typing import Any
 
 from .._checks import check_choice, check_int, check_keys, check_range
+from ..config import in_file, read_toml
+from ..config import table as table_of
 from ..errors import HydrobearingError, InvalidParameterError
+from ..names import INPUTS
 
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
-
-#: Where each input lands in the base case: input name -> (table, key).
-INPUT_PATHS: dict[str, tuple[str, str]] = {
-    "speed": ("operation", "speed"),
-    "load": ("operation", "load"),
-    "preload": ("bearing", "preload"),
-    "wear_depth": ("bearing", "wear_depth"),
-    "wear_angle_deg": ("bearing", "wear_angle_deg"),
-    "viscosity": ("fluid", "viscosity"),
-    "clearance": ("bearing", "clearance"),
-}
+#: Where each input lands in the base case: input name -> (table, key); every input of the table of names.
+INPUT_PATHS: dict[str, tuple[str, str]] = {name: q.path for name, q in INPUTS.items()}
 #: Inputs every spec must name (a range, or a value to hold fixed).
 REQUIRED_INPUTS = ("speed", "load", "preload", "wear_depth")
-#: Units, for messages and plots.
-INPUT_UNITS = {
-    "speed": "rad/s",
-    "load": "N",
-    "preload": "",
-    "wear_depth": "m",
-    "wear_angle_deg": "deg",
-    "viscosity": "Pa·s",
-    "clearance": "m",
-}
+#: Units, for messages and plots (the key's own unit).
+INPUT_UNITS = {name: q.unit for name, q in INPUTS.items()}
 # Physical range of each input on its own, checked before the corner cases go to load_case; the solver's
 # validation catches the combinations (e.g. wear against clearance).
-_INPUT_LIMITS: dict[str, tuple[float, float, str]] = {
-    "speed": (0.0, math.inf, "neither"),
-    "load": (0.0, math.inf, "neither"),
-    "preload": (0.0, 1.0, "left"),
-    "wear_depth": (0.0, math.inf, "left"),
-    "wear_angle_deg": (-math.inf, math.inf, "neither"),
-    "viscosity": (0.0, math.inf, "neither"),
-    "clearance": (0.0, math.inf, "neither"),
-}
+_INPUT_LIMITS: dict[str, tuple[float, float, str]] = {name: q.range for name, q in INPUTS.items()}
 
 DESIGN_METHODS = ("lhs", "sobol", "grid")
 LHS_OPTIMIZATIONS = ("random-cd", "none")
@@ -277,14 +251,8 @@ def load_spec(source: str | Path | Mapping[str, Any], *, check_cases: bool = Tru
         data, root = copy.deepcopy(dict(source)), Path.cwd()
     else:
         path = Path(source)
-        try:
-            with path.open("rb") as fh:
-                data = tomllib.load(fh)
-        except FileNotFoundError:
-            raise InvalidParameterError(f"dataset spec not found: {path}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise InvalidParameterError(f"dataset spec {path} is not valid TOML: {exc}") from None
-        root = path.parent
+        with in_file(path):
+            return _build_spec(read_toml(path, "dataset spec"), path.parent, check_cases=check_cases)
     return _build_spec(data, root, check_cases=check_cases)
 
 
@@ -322,11 +290,7 @@ def _build_spec(data: dict, root: Path, *, check_cases: bool) -> DatasetSpec:
 
 
 def _table(data: Mapping, name: str, allowed: tuple[str, ...]) -> dict:
-    table = data.get(name, {})
-    if not isinstance(table, Mapping):
-        raise InvalidParameterError(f"{name} must be a table; got {table!r}")
-    check_keys(f"[{name}]", table, allowed)
-    return dict(table)
+    return table_of(data, name, allowed, where="dataset spec")
 
 
 def _read_base(table: Mapping, root: Path) -> dict:
@@ -336,13 +300,7 @@ def _read_base(table: Mapping, root: Path) -> dict:
         case_path = Path(table["case"])
         if not case_path.is_absolute():
             case_path = root / case_path
-        try:
-            with case_path.open("rb") as fh:
-                base = tomllib.load(fh)
-        except FileNotFoundError:
-            raise InvalidParameterError(f"base.case file not found: {case_path}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise InvalidParameterError(f"base.case {case_path} is not valid TOML: {exc}") from None
+        base = read_toml(case_path, "base.case file")
     else:
         base = copy.deepcopy(dict(table))
     check_keys("[base]", base, _CASE_TABLES)

@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..dynamics.sweep_table import DAMPING_NAMES, STIFFNESS_NAMES, SweepTable
 from ..errors import InvalidParameterError
-from ..studies.sweep import DAMPING_NAMES, STIFFNESS_NAMES, SweepTable
 
 #: Keys of the exported JSON, in order: the frequencies, then the eight coefficient arrays.
 ROSS_KEYS = ("frequency", *STIFFNESS_NAMES, *DAMPING_NAMES)

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..dynamics.sweep_table import DAMPING_NAMES, STIFFNESS_NAMES, SweepTable
 from ..geometry import Bearing
-from ..studies.sweep import DAMPING_NAMES, STIFFNESS_NAMES, SweepTable
 
 _DPI = 120
 _LABELS = {

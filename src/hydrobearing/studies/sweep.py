@@ -17,17 +17,17 @@ import csv
 import dataclasses
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .._checks import check_choice, check_positive
-from ..case import Case, load_case
+from ..case import Case, CaseResult, load_case
 from ..dynamics.coefficients import DEFAULT_AMPLITUDE, dynamic_coefficients
 from ..dynamics.equilibrium import find_equilibrium
-from ..dynamics.stability import GRAVITY, kxx_minus_kxy, lund_stability
+from ..dynamics.stability import GRAVITY
+from ..dynamics.sweep_table import DAMPING_NAMES, SCALAR_COLUMNS, STIFFNESS_NAMES, SweepTable, csv_cell
 from ..errors import HydrobearingError, InvalidParameterError
 from ..geometry import Bearing, make_profile
 from ..geometry.rotor import RotorPosition
@@ -35,92 +35,10 @@ from ..reynolds.grid import Grid
 from ..reynolds.loads import film_loads
 from ..reynolds.options import COEFFICIENT_METHODS
 
-#: Names of the eight coefficients in [[xx, xy], [yx, yy]] order, as columns and in the ROSS layout.
-STIFFNESS_NAMES = ("kxx", "kxy", "kyx", "kyy")
-DAMPING_NAMES = ("cxx", "cxy", "cyx", "cyy")
-
-#: Scalar columns of a sweep table, in CSV order (the eight coefficients and their dimensionless forms follow).
-SCALAR_COLUMNS = (
-    "speed",
-    "x",
-    "y",
-    "eccentricity_ratio",
-    "attitude_angle_deg",
-    "sommerfeld",
-    "force_radial",
-    "force_tangential",
-    "min_film",
-    "max_pressure",
-    "whirl_ratio",
-    "critical_mass",
-    "kxx_minus_kxy",
-    "kyy_minus_kyx",
-    "stable",
-    "converged",
-    "pressure_solves",
-    "factorizations",
+#: The columns a sweep row takes from the case result's row (CaseResult.to_row).
+_ROW_KEYS = tuple(k for k in SCALAR_COLUMNS if k not in ("speed", "stable", "converged")) + tuple(
+    f"{n}{bar}" for bar in ("", "_bar") for n in (*STIFFNESS_NAMES, *DAMPING_NAMES)
 )
-
-
-@dataclass(frozen=True, eq=False)
-class SweepTable:
-    """Results of a sweep over one parameter (usually the speed), one row per value.
-
-    ``columns`` maps a name to a (n,) array: the :data:`SCALAR_COLUMNS`, the eight coefficients ``kxx`` …
-    ``cyy`` (N/m, N·s/m) and their dimensionless forms ``kxx_bar`` … ``cyy_bar`` (K̄ = K F / W,
-    C̄ = C F ω / W). ``message`` holds, per row, why a point failed ("" where it solved; failed rows are NaN).
-    ``load`` (N) and ``rotor_mass`` (kg per bearing, W / g unless given) apply to every row.
-    """
-
-    columns: dict[str, np.ndarray]
-    message: tuple[str, ...]
-    load: float
-    clearance: float
-    rotor_mass: float
-    name: str = ""
-
-    def __getitem__(self, key: str) -> np.ndarray:
-        return self.columns[key]
-
-    def __len__(self) -> int:
-        return len(self.message)
-
-    @property
-    def stiffness(self) -> np.ndarray:
-        """(n, 2, 2) N/m."""
-        return np.stack([self.columns[k] for k in STIFFNESS_NAMES], axis=-1).reshape(-1, 2, 2)
-
-    @property
-    def damping(self) -> np.ndarray:
-        """(n, 2, 2) N·s/m."""
-        return np.stack([self.columns[k] for k in DAMPING_NAMES], axis=-1).reshape(-1, 2, 2)
-
-    def with_column(self, name: str, values: Sequence[float] | np.ndarray) -> SweepTable:
-        """A copy with one more column (placed first, e.g. the swept parameter), shape (n,)."""
-        values = np.asarray(values)
-        if values.shape != (len(self),):
-            raise InvalidParameterError(f"{name} must have shape ({len(self)},); got {values.shape}")
-        return dataclasses.replace(self, columns={name: values, **self.columns})
-
-    def to_csv(self, path: str | Path) -> Path:
-        """Write the table (one header line, one row per point, a last ``message`` column); returns the path."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        names = list(self.columns)
-        with path.open("w", newline="") as fh:
-            writer = csv.writer(fh)
-            writer.writerow([*names, "message"])
-            for i in range(len(self)):
-                writer.writerow([_cell(self.columns[k][i]) for k in names] + [self.message[i]])
-        return path
-
-
-def _cell(v: Any) -> str:
-    if isinstance(v, (bool, np.bool_)):
-        return str(bool(v)).lower()
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    return repr(float(v))
 
 
 def _as_case(case: Case | str | Path | Mapping[str, Any]) -> Case:
@@ -141,34 +59,8 @@ def _solve_point(
     if not eq.converged:
         raise HydrobearingError(f"equilibrium did not converge: {eq.message}")
     kc = dynamic_coefficients(eq.solution, method, amplitude=amplitude)
-    loads = film_loads(eq.solution)
-    bearing, w, speed = case.bearing, case.load, case.speed
-    c = bearing.clearance
-    stab = lund_stability(kc.stiffness, kc.damping, speed)
-    k_bar, c_bar = kc.dimensionless(w, c, speed)
-    row = {
-        "speed": speed,
-        "x": float(eq.position[0]),
-        "y": float(eq.position[1]),
-        "eccentricity_ratio": eq.eccentricity_ratio,
-        "attitude_angle_deg": math.degrees(eq.attitude_angle),
-        "sommerfeld": case.fluid.viscosity * speed * bearing.length * bearing.stator_radius**3 / (math.pi * w * c**2),
-        "force_radial": loads.force_radial,
-        "force_tangential": loads.force_tangential,
-        "min_film": loads.min_film,
-        "max_pressure": loads.max_pressure,
-        "whirl_ratio": float(stab["whirl_ratio"]),
-        "critical_mass": float(stab["critical_mass"]),
-        "kxx_minus_kxy": float(kxx_minus_kxy(kc.stiffness)),
-        "kyy_minus_kyx": float(kc.stiffness[1, 1] - kc.stiffness[1, 0]),
-        "converged": True,
-        "pressure_solves": eq.pressure_solves + kc.pressure_solves,
-        "factorizations": eq.factorizations + kc.factorizations,
-    }
-    for names, values in ((STIFFNESS_NAMES, kc.stiffness), (DAMPING_NAMES, kc.damping)):
-        row.update(zip(names, values.ravel().tolist(), strict=True))
-    for names, values in ((STIFFNESS_NAMES, k_bar), (DAMPING_NAMES, c_bar)):
-        row.update({f"{n}_bar": v for n, v in zip(names, values.ravel().tolist(), strict=True)})
+    full = CaseResult(case, eq.solution, film_loads(eq.solution), eq, kc).to_row()
+    row = {"speed": case.speed, **{k: full[k] for k in _ROW_KEYS}, "converged": True}
     return row, RotorPosition(*eq.position, *case.tilt), eq.solution
 
 
@@ -329,7 +221,7 @@ def _write_columns(path: Path, columns: Mapping[str, np.ndarray]) -> Path:
         writer = csv.writer(fh)
         writer.writerow(names)
         for row in zip(*(columns[k] for k in names), strict=True):
-            writer.writerow([_cell(v) for v in row])
+            writer.writerow([csv_cell(v) for v in row])
     return path
 
 

@@ -41,21 +41,16 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import os
-import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from .._checks import check_choice, check_int, check_keys, check_range
+from ..config import in_file, read_toml
 from ..errors import InvalidParameterError
 from .base import DEFAULT_INPUTS, DEFAULT_LOG_INPUTS, KINDS
 from .scaling import DEFAULT_OUTPUTS, INPUTS
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 
 def _tuple_of_str(where: str, value: Any) -> tuple[str, ...]:
@@ -233,11 +228,5 @@ def config_from_dict(data: Mapping[str, Any]) -> TrainingConfig:
 def load_config(path: str | os.PathLike) -> TrainingConfig:
     """Read a TOML training configuration."""
     path = Path(path)
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise InvalidParameterError(f"training config {path} does not exist") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InvalidParameterError(f"training config {path} is not valid TOML: {exc}") from None
-    return config_from_dict(data)
+    with in_file(path):
+        return config_from_dict(read_toml(path, "training config"))

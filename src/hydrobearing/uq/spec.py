@@ -51,7 +51,6 @@ logarithm), which is what a tolerance sheet states.
 from __future__ import annotations
 
 import math
-import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -60,26 +59,14 @@ from typing import Any
 import numpy as np
 
 from .._checks import check_choice, check_int, check_keys, check_positive, check_range
+from ..config import in_file, read_toml
 from ..errors import InvalidParameterError
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
+from ..names import COEFFICIENTS as _COEFFICIENTS
+from ..names import INPUTS
 
 #: The uncertain inputs a study may vary, with the base-case key each overrides and its valid range.
 PARAMETERS: dict[str, dict[str, Any]] = {
-    "speed": {"path": ("operation", "speed"), "range": (0.0, math.inf, "neither"), "unit": "rad/s"},
-    "load": {"path": ("operation", "load"), "range": (0.0, math.inf, "neither"), "unit": "N"},
-    "preload": {"path": ("bearing", "preload"), "range": (0.0, 1.0, "left"), "unit": ""},
-    "wear_depth": {"path": ("bearing", "wear_depth"), "range": (0.0, math.inf, "left"), "unit": "m"},
-    "wear_angle_deg": {
-        "path": ("bearing", "wear_angle_deg"),
-        "range": (-180.0, 180.0, "both"),
-        "unit": "deg",
-    },
-    "viscosity": {"path": ("fluid", "viscosity"), "range": (0.0, math.inf, "neither"), "unit": "Pa·s"},
-    "clearance": {"path": ("bearing", "clearance"), "range": (0.0, math.inf, "neither"), "unit": "m"},
+    name: {"path": q.path, "range": q.range, "unit": q.unit} for name, q in INPUTS.items()
 }
 
 DISTRIBUTIONS = ("normal", "truncnormal", "uniform", "lognormal")
@@ -93,7 +80,7 @@ SAMPLINGS = ("random", "lhs", "sobol")
 EVALUATORS = ("surrogate", "solver")
 
 #: Outputs every evaluator returns (dimensional, SI); ``min_film`` when the evaluator provides it.
-COEFFICIENTS = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
+COEFFICIENTS = _COEFFICIENTS
 OUTPUTS = ("eccentricity_ratio", "attitude_angle_deg", *COEFFICIENTS, "min_film")
 
 
@@ -440,10 +427,7 @@ def spec_from_dict(data: Mapping[str, Any], base_dir: str | Path | None = None) 
         path = Path(case)
         if not path.is_absolute() and base_dir is not None:
             path = Path(base_dir) / path
-        if not path.is_file():
-            raise InvalidParameterError(f"case file {str(path)!r} does not exist")
-        with path.open("rb") as fh:
-            case = tomllib.load(fh)
+        case = read_toml(path, "case file")
         if isinstance(case.get("base"), Mapping) and "inputs" in case:
             # A dataset spec: its base case is the one the surrogate was trained on (grid, model included).
             case = dict(case["base"])
@@ -519,11 +503,5 @@ def spec_from_dict(data: Mapping[str, Any], base_dir: str | Path | None = None) 
 def load_spec(path: str | Path) -> UQSpec:
     """Read a UQ spec TOML file (see the module docstring for its keys)."""
     path = Path(path)
-    if not path.is_file():
-        raise InvalidParameterError(f"UQ spec {str(path)!r} does not exist")
-    try:
-        with path.open("rb") as fh:
-            data = tomllib.load(fh)
-    except tomllib.TOMLDecodeError as exc:
-        raise InvalidParameterError(f"UQ spec {str(path)!r} is not valid TOML: {exc}") from None
-    return spec_from_dict(data, base_dir=path.parent)
+    with in_file(path):
+        return spec_from_dict(read_toml(path, "UQ spec"), base_dir=path.parent)
