@@ -12,9 +12,9 @@ import pytest
 
 from hydrobearing.case import run_case
 from hydrobearing.commands import cli
+from hydrobearing.dynamics.sweep_table import SweepTable
 from hydrobearing.errors import InvalidParameterError
 from hydrobearing.export.ross import ROSS_KEYS, ross_bearing_dict, write_ross_json
-from hydrobearing.dynamics.sweep_table import SweepTable
 from hydrobearing.studies.sweep import (
     COMPARISON_SPEEDS,
     PRELOADS,
