@@ -236,7 +236,6 @@ class CaseResult:
             d["linear_solves"] = eq.linear_solves + kc.linear_solves
         return d
 
-
     def to_row(self) -> dict[str, float]:
         """The result as one flat row of :data:`hydrobearing.names.OUTPUTS` columns (SI; the 2 × 2 matrices
         flattened row-wise, ``kxy`` = K[0, 1]); NaN where a value does not apply (no equilibrium, no whirl

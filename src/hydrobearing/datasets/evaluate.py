@@ -277,19 +277,6 @@ def _stack_fields(fields: list[np.ndarray | None]) -> np.ndarray | None:
     return out
 
 
-def single_threaded() -> None:
-    """Worker initializer: one BLAS thread per worker process, as Dask's workers have.
-
-    N processes each running a multi-threaded BLAS on N cores oversubscribe them. threadpoolctl (a
-    scikit-learn dependency) sets the limit at run time; without it the workers keep the library default.
-    """
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - optional
-        return
-    threadpool_limits(1)
-
-
 def _peak_rss() -> int:
     try:
         import resource

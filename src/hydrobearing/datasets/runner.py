@@ -8,13 +8,11 @@ killed is resumed by running it again: the parts in place are kept, the rest are
 from __future__ import annotations
 
 import math
-import multiprocessing
-import os
 import platform
 import subprocess
 import sys
 import time
-from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,6 +21,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import DatasetError, HydrobearingError
+from ..parallel import open_executor
 from . import store
 from .design import design_inputs
 from .evaluate import (
@@ -32,7 +31,6 @@ from .evaluate import (
     ChunkResult,
     Evaluator,
     evaluate_chunk,
-    single_threaded,
     solve_sample,
 )
 from .lock import LOCK_NAME, locked
@@ -273,36 +271,9 @@ class _Run:
             close()
 
     def _executor(self, workers: int | None, scheduler: Any) -> tuple[Executor, Any]:
-        if scheduler is not None:
-            from distributed import Client
-
-            client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
-            self.n_workers = max(1, sum(client.nthreads().values()))
-            self.executor_name = f"dask {client.scheduler.address}"
-            executor = client.get_executor(pure=False)
-
-            def close() -> None:
-                executor.shutdown(wait=False)
-                if client is not scheduler:
-                    client.close()
-
-            return executor, close
-        self.n_workers = workers or os.cpu_count() or 1
-        if self.n_workers == 1:
-            # One worker gains nothing from a pool but its start-up and the pickling of every chunk.
-            self.executor_name = "in-process"
-            return _InlineExecutor(), lambda: None
-        self.executor_name = "process-pool"
-        # forkserver: workers start from a clean process, not a fork of one that may run threads (the
-        # progress bar's, a Dask client's); fork with threads can deadlock. The server imports the solver
-        # once, so each worker forks with it loaded.
-        if "forkserver" in multiprocessing.get_all_start_methods():
-            context = multiprocessing.get_context("forkserver")
-            context.set_forkserver_preload(["hydrobearing.datasets.evaluate", "hydrobearing.case"])
-        else:  # pragma: no cover - Windows
-            context = multiprocessing.get_context("spawn")
-        pool = ProcessPoolExecutor(max_workers=self.n_workers, mp_context=context, initializer=single_threaded)
-        return pool, lambda: pool.shutdown(wait=True, cancel_futures=True)
+        pool = open_executor(workers, scheduler)
+        self.n_workers, self.executor_name = pool.n_workers, pool.name
+        return pool.executor, pool.close
 
     def _submit(self, executor: Executor, queue: Any, pending: dict) -> bool:
         index = next(queue, None)
@@ -342,18 +313,6 @@ class _Run:
         self.solve_time += sum(row["solve_time"] for row in result.rows)
         self.cpu_time += result.cpu_time
         self._rss[result.worker] = max(self._rss.get(result.worker, 0), result.peak_rss)
-
-
-class _InlineExecutor(Executor):
-    """Runs each submitted call at once, in this process (``workers=1``)."""
-
-    def submit(self, fn, /, *args, **kwargs):
-        future: Future = Future()
-        try:
-            future.set_result(fn(*args, **kwargs))
-        except Exception as exc:
-            future.set_exception(exc)
-        return future
 
 
 def _progress_bar(total: int, initial: int, enabled: bool) -> Any:

@@ -22,9 +22,10 @@ import numpy as np
 import pandas as pd
 
 from .._checks import check_choice, check_positive
-from ..errors import ArtifactError, InvalidParameterError, NotFittedError
+from ..errors import ArtifactError, InvalidParameterError
 from . import _io
 from .scaling import DEFAULT_OUTPUTS, REQUIRED_INPUTS, learned_name, to_dimensional, to_learned
+from .validation import check_fitted
 
 KINDS = ("nn", "pce")
 FORMAT = "hydrobearing.surrogate/1"
@@ -35,32 +36,6 @@ DEFAULT_LOG_INPUTS = ("speed", "load")
 LOSS_WEIGHTINGS = ("none", "dimensional")
 # Below this many rows predict() assembles its frame column by column (measured faster), above as a block.
 _SMALL_BATCH = 256
-
-
-def check_fitted(estimator: Any, attribute: str) -> None:
-    """Raise NotFittedError unless ``estimator`` has the learned ``attribute`` (set by fit or load)."""
-    if not hasattr(estimator, attribute):
-        raise NotFittedError(
-            f"this {type(estimator).__name__} is not fitted yet: call fit(...) or load a saved model first"
-        )
-
-
-def check_xy(X: Any, y: Any) -> tuple[np.ndarray, np.ndarray]:
-    """Validate training arrays: X (n, d) and y (n, m) (or (n,)), finite, same number of rows."""
-    X = np.asarray(X, dtype=float)
-    y = np.asarray(y, dtype=float)
-    if y.ndim == 1:
-        y = y[:, None]
-    if X.ndim != 2 or y.ndim != 2:
-        raise InvalidParameterError(f"X must be 2-D and y 1-D or 2-D; got shapes {X.shape} and {y.shape}")
-    if len(X) != len(y):
-        raise InvalidParameterError(f"X and y must have the same number of rows; got {len(X)} and {len(y)}")
-    if len(X) < 2:
-        raise InvalidParameterError(f"need at least 2 rows to fit; got {len(X)}")
-    for name, a in (("X", X), ("y", y)):
-        if not np.all(np.isfinite(a)):
-            raise InvalidParameterError(f"{name} must be finite; got {int(np.sum(~np.isfinite(a)))} NaN/inf")
-    return X, y
 
 
 def _find_key(data: Any, key: str) -> Any:

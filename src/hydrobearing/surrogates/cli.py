@@ -5,15 +5,13 @@ from __future__ import annotations
 import argparse
 import json
 
-# Command-line flag → input column (the flags spell the column with dashes).
+from ..names import INPUTS
+from .scaling import INPUTS as SURROGATE_INPUTS
+
+#: Query flags of ``predict``: one per input the surrogates take, from the table of names.
 _INPUT_FLAGS = {
-    "speed": ("--speed", "rotor speed ω, rad/s"),
-    "load": ("--load", "load W, N"),
-    "preload": ("--preload", "preload m, -"),
-    "wear_depth": ("--wear-depth", "wear depth d0, m"),
-    "wear_angle_deg": ("--wear-angle-deg", "wear angle γ, degrees"),
-    "viscosity": ("--viscosity", "viscosity μ, Pa·s"),
-    "clearance": ("--clearance", "clearance F, m"),
+    name: (INPUTS[name].flag, f"{INPUTS[name].description} {INPUTS[name].symbol}, {INPUTS[name].unit or '-'}")
+    for name in SURROGATE_INPUTS
 }
 
 

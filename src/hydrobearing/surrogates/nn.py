@@ -25,8 +25,8 @@ from torch import nn
 from .._checks import check_choice, check_int, check_positive, check_range
 from ..errors import ArtifactError, ConvergenceError, InvalidParameterError
 from . import _io
-from .base import check_fitted, check_xy
 from .scaling import InputScaler, OutputScaler
+from .validation import check_fitted, check_xy
 
 ACTIVATIONS = {"silu": nn.SiLU, "tanh": nn.Tanh, "gelu": nn.GELU, "relu": nn.ReLU}
 SCHEDULES = ("plateau", "cosine", "constant")

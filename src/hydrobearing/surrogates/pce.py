@@ -37,8 +37,8 @@ import pandas as pd
 from .._checks import check_choice, check_int, check_range
 from ..errors import ArtifactError, InvalidParameterError
 from . import _io
-from .base import check_fitted, check_xy
 from .scaling import InputScaler, OutputScaler
+from .validation import check_fitted, check_xy
 
 SOLVERS = ("lstsq", "lasso_lars", "lars")
 FORMAT = "hydrobearing.pce/1"

@@ -14,10 +14,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import ArtifactError, InvalidParameterError
+from ..names import COEFFICIENTS, DAMPING, STIFFNESS
 
-STIFFNESS = ("kxx", "kxy", "kyx", "kyy")
-DAMPING = ("cxx", "cxy", "cyx", "cyy")
-COEFFICIENTS = STIFFNESS + DAMPING
 DEFAULT_OUTPUTS = ("eccentricity_ratio", "attitude_angle_deg", *COEFFICIENTS)
 INPUTS = ("speed", "load", "preload", "wear_depth", "wear_angle_deg", "viscosity", "clearance")
 REQUIRED_INPUTS = ("speed", "load")

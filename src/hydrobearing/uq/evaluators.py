@@ -8,11 +8,9 @@ sample (no equilibrium, contact, no convergence) with its reason and never stops
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import time
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -20,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InvalidParameterError
+from ..parallel import map_chunks
 from .sampling import full_inputs
 from .spec import COEFFICIENTS, OUTPUTS, UQSpec
 
@@ -201,26 +200,9 @@ class SolverEvaluator:
         )
 
     def _map(self, fn: Callable[..., Any], tasks: list[tuple], workers: int) -> list[Any]:
-        # The datasets layer's runner is bound to its Parquet store, so this is a thin map over the
-        # same worker function, with the same executor choices.
-        if self.scheduler is not None:
-            from dask.distributed import Client
-
-            with Client(self.scheduler) as client:
-                futures = [client.submit(fn, *t, pure=False) for t in tasks]
-                return client.gather(futures)
-        if workers == 1 or len(tasks) < 2:
-            return [fn(*t) for t in tasks]
-        # forkserver: workers start from a clean process rather than a fork of this one, which may run
-        # threads (MLflow's, a Dask client's) — fork with threads can deadlock. The server imports the
-        # solver once, so each worker starts with it loaded.
-        if "forkserver" in multiprocessing.get_all_start_methods():
-            context = multiprocessing.get_context("forkserver")
-            context.set_forkserver_preload(["hydrobearing.datasets.evaluate", "hydrobearing.case"])
-        else:  # pragma: no cover - Windows
-            context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            return list(pool.map(fn, *zip(*tasks, strict=True)))
+        # The datasets layer's runner is bound to its Parquet store, so this maps the same worker function
+        # over the one shared executor.
+        return map_chunks(fn, tasks, workers, self.scheduler)
 
 
 def make_evaluator(

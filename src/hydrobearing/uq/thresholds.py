@@ -15,14 +15,15 @@ import numpy as np
 import pandas as pd
 
 from ..dynamics.stability import GRAVITY, lund_stability
+from ..names import DAMPING, STIFFNESS
 from .montecarlo import Probability, event_probability
 from .spec import UQSpec
 
 
 def stiffness_damping(outputs: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
     """K and C as arrays shaped (n, 2, 2) from the flat ``kxx`` ... ``cyy`` columns (N/m, N·s/m)."""
-    k = outputs[["kxx", "kxy", "kyx", "kyy"]].to_numpy(dtype=float).reshape(-1, 2, 2)
-    c = outputs[["cxx", "cxy", "cyx", "cyy"]].to_numpy(dtype=float).reshape(-1, 2, 2)
+    k = outputs[list(STIFFNESS)].to_numpy(dtype=float).reshape(-1, 2, 2)
+    c = outputs[list(DAMPING)].to_numpy(dtype=float).reshape(-1, 2, 2)
     return k, c
 
 

@@ -1,0 +1,100 @@
+"""The one chunked executor: a local process pool, a Dask cluster, or this process.
+
+Dataset generation (:mod:`hydrobearing.datasets.runner`) and the UQ solver evaluator
+(:mod:`hydrobearing.uq.evaluators`) both solve chunks of samples through :func:`open_executor`, so the start
+method, the one-BLAS-thread initializer and the shutdown are the same for both.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from dataclasses import dataclass
+from typing import Any
+
+#: Modules the fork server imports once, so every worker forks with the solver loaded.
+PRELOAD = ("hydrobearing.datasets.evaluate", "hydrobearing.case")
+
+
+def single_threaded() -> None:
+    """Worker initializer: one BLAS thread per worker process, as Dask's workers have.
+
+    N processes each running a multi-threaded BLAS on N cores oversubscribe them. threadpoolctl (a
+    scikit-learn dependency) sets the limit at run time; without it the workers keep the library default.
+    """
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - optional
+        return
+    threadpool_limits(1)
+
+
+class InlineExecutor(Executor):
+    """Runs each submitted call at once, in this process (one worker gains nothing from a pool but its
+    start-up and the pickling of every chunk)."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future: Future = Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except Exception as exc:
+            future.set_exception(exc)
+        return future
+
+
+@dataclass
+class Workers:
+    """An open executor: ``executor`` (concurrent.futures interface), how many workers it has, its name for
+    the records (``"in-process"``, ``"process-pool"``, ``"dask <address>"``) and ``close`` (call once)."""
+
+    executor: Executor
+    n_workers: int
+    name: str
+    close: Callable[[], None]
+
+
+def open_executor(workers: int | None, scheduler: Any = None) -> Workers:
+    """Open the executor the caller asks for.
+
+    workers : local pool size (None: the number of cores; 1: this process)
+    scheduler : a Dask scheduler address or ``distributed.Client``; takes precedence over ``workers``
+    """
+    if scheduler is not None:
+        from distributed import Client
+
+        client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
+        executor = client.get_executor(pure=False)
+
+        def close() -> None:
+            executor.shutdown(wait=False)
+            if client is not scheduler:
+                client.close()
+
+        n = max(1, sum(client.nthreads().values()))
+        return Workers(executor, n, f"dask {client.scheduler.address}", close)
+    n = workers or os.cpu_count() or 1
+    if n == 1:
+        return Workers(InlineExecutor(), 1, "in-process", lambda: None)
+    # forkserver: workers start from a clean process, not a fork of one that may run threads (a progress
+    # bar's, MLflow's, a Dask client's); fork with threads can deadlock.
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(list(PRELOAD))
+    else:  # pragma: no cover - Windows
+        context = multiprocessing.get_context("spawn")
+    pool = ProcessPoolExecutor(max_workers=n, mp_context=context, initializer=single_threaded)
+    return Workers(pool, n, "process-pool", lambda: pool.shutdown(wait=True, cancel_futures=True))
+
+
+def map_chunks(fn: Callable[..., Any], tasks: Sequence[tuple], workers: int | None, scheduler: Any = None) -> list[Any]:
+    """``[fn(*task) for task in tasks]`` on the executor of :func:`open_executor`, results in task order."""
+    if scheduler is None and (workers == 1 or len(tasks) < 2):
+        return [fn(*t) for t in tasks]
+    pool = open_executor(workers, scheduler)
+    try:
+        futures: Iterable[Future] = [pool.executor.submit(fn, *t) for t in tasks]
+        return [f.result() for f in futures]
+    finally:
+        pool.close()
