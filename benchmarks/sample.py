@@ -50,7 +50,7 @@ def _case(name, grid, cavitation):
 def sample(case, method):
     """One sample from a cold start; returns (wall s, CPU s, iterations, pressure solves, factorizations)."""
     t0, c0 = time.perf_counter(), time.process_time()
-    eq = find_equilibrium(case.bearing, case.fluid, case.grid, case.speed, case.load, options=case.options)
+    eq = find_equilibrium(case.problem, case.speed, case.load)
     kc = dynamic_coefficients(eq.solution, method, amplitude=LS_AMPLITUDE)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     return wall, cpu, eq.iterations, eq.pressure_solves + kc.pressure_solves, eq.factorizations + kc.factorizations
@@ -77,7 +77,7 @@ def cost_table(grids):
 
 
 def _quantities(case):
-    eq = find_equilibrium(case.bearing, case.fluid, case.grid, case.speed, case.load, options=case.options)
+    eq = find_equilibrium(case.problem, case.speed, case.load)
     kc = dynamic_coefficients(eq.solution, "perturbation")
     return np.concatenate([[eq.eccentricity_ratio, eq.attitude_angle], kc.stiffness.ravel(), kc.damping.ravel()])
 

@@ -38,6 +38,7 @@ from hydrobearing.reynolds.assembly import assemble
 from hydrobearing.reynolds.grid import Grid
 from hydrobearing.reynolds.loads import film_force
 from hydrobearing.reynolds.pressure import solve_pressure
+from hydrobearing.reynolds.problem import FilmProblem
 
 #: The ordering and options of :func:`hydrobearing.reynolds.cavitation.factorize`, repeated for the bare floor (checked
 #: against its source at start-up so that the floor cannot silently drift from what the solver does).
@@ -104,14 +105,15 @@ def timing_table(min_total: float) -> None:
     ratios = {}
     for n_theta, n_z in TIMING_GRIDS:
         grid = Grid(n_theta, n_z, bearing.length)
-        op = assemble(bearing, position, fluid, grid, speed, options)
+        problem = FilmProblem(bearing, fluid, grid, options)  # built once per case, as the case does
+        op = assemble(problem, position, speed)
         matrix, rhs = op.matrix, op.rhs()
 
-        def full(grid=grid):
-            return solve_pressure(bearing, position, fluid, grid, speed, options)
+        def full(problem=problem):
+            return solve_pressure(problem, position, speed)
 
-        def assembly(grid=grid):
-            return assemble(bearing, position, fluid, grid, speed, options)
+        def assembly(problem=problem):
+            return assemble(problem, position, speed)
 
         def bare(matrix=matrix, rhs=rhs):
             return splu(matrix, permc_spec=PERMC_SPEC, options=SPLU_OPTIONS).solve(rhs)
@@ -147,7 +149,9 @@ def convergence_table(grids: list[tuple[int, int]]) -> None:
     print(header)
     print("-" * len(header))
     forces = [
-        film_force(solve_pressure(bearing, position, fluid, Grid(n_t, n_z, bearing.length), speed, options))
+        film_force(
+            solve_pressure(FilmProblem(bearing, fluid, Grid(n_t, n_z, bearing.length), options), position, speed)
+        )
         for n_t, n_z in grids
     ]
     finest = forces[-1]

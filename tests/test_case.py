@@ -20,6 +20,7 @@ from hydrobearing.reynolds.grid import Grid
 from hydrobearing.reynolds.loads import film_loads
 from hydrobearing.reynolds.options import ModelOptions
 from hydrobearing.reynolds.pressure import solve_pressure
+from hydrobearing.reynolds.problem import FilmProblem
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -79,7 +80,7 @@ def test_a_position_case_solves_what_it_says():
     """run_case at a position is the film loads of solve_pressure with the same inputs, under the JSON names."""
     result = run_case(ELLIPTICAL)
     bearing = Bearing(Elliptical(0.015, 9e-5, 0.4), 0.02)
-    sol = solve_pressure(bearing, RotorPosition(1e-5, -3e-5), Fluid(0.05449), Grid(64, 17, 0.02), 261.8)
+    sol = solve_pressure(FilmProblem(bearing, Fluid(0.05449), Grid(64, 17, 0.02)), RotorPosition(1e-5, -3e-5), 261.8)
     loads = film_loads(sol)
     assert result["force"] == list(loads.force)
     assert result["max_pressure"] == loads.max_pressure

@@ -134,21 +134,13 @@ def test_linearization_matches_central_differences(cavitation):
     kc = dynamic_coefficients(sol, "perturbation")
     step = 1e-6 * case.bearing.clearance
     k_fd, c_fd = np.empty((2, 2)), np.empty((2, 2))
-    start = None if cavitation == "gumbel" else ~sol.active
     for j in range(2):
         e = np.zeros(2)
         e[j] = step
 
         def force(position_shift, velocity):
             s = solve_pressure(
-                sol.bearing,
-                sol.position.moved(*position_shift),
-                sol.fluid,
-                sol.grid,
-                sol.speed,
-                sol.options,
-                velocity=tuple(velocity),
-                initial_cavitated=start,
+                sol.problem, sol.position.moved(*position_shift).with_velocity(*velocity), sol.speed, start=sol
             )
             return film_force(s)
 

@@ -98,7 +98,7 @@ def _paper_cases():
 def test_equilibrium_balances_load(name, cavitation):
     kw = dict(_paper_cases()[name])
     case = paper_case(kw.pop("geometry"), cavitation=cavitation, **kw)
-    eq = find_equilibrium(case.bearing, case.fluid, case.grid, case.speed, case.load, options=case.options)
+    eq = find_equilibrium(case.problem, case.speed, case.load)
     assert eq.converged, eq.message
     assert eq.residual <= RESIDUAL_GOAL
     force = film_force(eq.solution)
@@ -178,10 +178,8 @@ def test_position_rotates_with_the_load(cavitation, turn_deg):
     down = paper_case("cylindrical", cavitation=cavitation)
     assert math.isclose((turn_deg / (360 / down.grid.n_theta)) % 1, 0.0, abs_tol=1e-12)
     beta = math.radians(turn_deg)
-    eq0 = find_equilibrium(down.bearing, down.fluid, down.grid, down.speed, down.load, options=down.options)
-    eq1 = find_equilibrium(
-        down.bearing, down.fluid, down.grid, down.speed, down.load, -math.pi / 2 + beta, options=down.options
-    )
+    eq0 = find_equilibrium(down.problem, down.speed, down.load)
+    eq1 = find_equilibrium(down.problem, down.speed, down.load, -math.pi / 2 + beta)
     rot = np.array([[math.cos(beta), -math.sin(beta)], [math.sin(beta), math.cos(beta)]])
     assert np.linalg.norm(rot @ eq0.position - eq1.position) / down.bearing.clearance < ROTATION_TOL
     assert eq1.attitude_angle == pytest.approx(eq0.attitude_angle, abs=ROTATION_TOL)

@@ -18,6 +18,7 @@ from hydrobearing.reynolds.grid import Grid
 from hydrobearing.reynolds.loads import film_force, film_loads
 from hydrobearing.reynolds.options import ModelOptions
 from hydrobearing.reynolds.pressure import solve_pressure
+from hydrobearing.reynolds.problem import FilmProblem
 
 # The paper's elliptical case (CONVENTIONS.md).
 RADIUS, CLEARANCE, LENGTH, VISCOSITY, SPEED = 0.015, 9e-5, 0.02, 0.05449, 261.8
@@ -66,7 +67,9 @@ def test_short_bearing_forces_as_length_falls():
         length = 2.0 * radius * s
         bearing = Bearing(Cylindrical(SB_RADIUS, SB_CLEARANCE), length)
         sol = solve_pressure(
-            bearing, RotorPosition(*SB_POSITION), Fluid(SB_VISCOSITY), Grid(128, 33, length), SB_SPEED, CLASSICAL
+            FilmProblem(bearing, Fluid(SB_VISCOSITY), Grid(128, 33, length), CLASSICAL),
+            RotorPosition(*SB_POSITION),
+            SB_SPEED,
         )
         reference = analytic.short_bearing_forces(
             SB_POSITION, (0.0, 0.0), radius, SB_CLEARANCE, length, SB_VISCOSITY, SB_SPEED, "gumbel"
@@ -90,7 +93,9 @@ def test_long_bearing_forces_as_length_grows():
         length = 2.0 * radius * s
         bearing = Bearing(Cylindrical(RADIUS, CLEARANCE), length)
         grid = Grid(128, int(8 * s) + 1, length)  # Δz = D / 8 at every length
-        force = film_force(solve_pressure(bearing, RotorPosition(*position), FLUID, grid, SPEED, CLASSICAL))
+        force = film_force(
+            solve_pressure(FilmProblem(bearing, FLUID, grid, CLASSICAL), RotorPosition(*position), SPEED)
+        )
         reference = analytic.long_bearing_forces(position, radius, CLEARANCE, length, VISCOSITY, SPEED)
         errors.append(np.linalg.norm(force - reference) / np.linalg.norm(reference))
         per_length.append(force / length)
@@ -111,8 +116,10 @@ def test_curved_and_classical_films_differ_by_order_clearance_over_radius():
         clearance = r * RADIUS
         bearing = Bearing(Cylindrical(RADIUS, clearance), LENGTH)
         position = RotorPosition(0.4 * clearance, -0.3 * clearance)
-        curved = film_force(solve_pressure(bearing, position, FLUID, grid, SPEED, ModelOptions(film="curved")))
-        classical = film_force(solve_pressure(bearing, position, FLUID, grid, SPEED, CLASSICAL))
+        curved = film_force(
+            solve_pressure(FilmProblem(bearing, FLUID, grid, ModelOptions(film="curved")), position, SPEED)
+        )
+        classical = film_force(solve_pressure(FilmProblem(bearing, FLUID, grid, CLASSICAL), position, SPEED))
         differences.append(np.linalg.norm(curved - classical) / np.linalg.norm(classical))
     differences = np.array(differences)
     slope = np.polyfit(np.log(ratios), np.log(differences), 1)[0]
@@ -128,7 +135,9 @@ def test_forces_converge_second_order_with_the_grid():
     bearing = Bearing(Elliptical(RADIUS, CLEARANCE, 0.4), LENGTH)
     position = RotorPosition(0.1 * CLEARANCE, -0.35 * CLEARANCE)
     sizes = [(32, 9), (64, 17), (128, 33), (256, 65)]
-    forces = np.array([film_force(solve_pressure(bearing, position, FLUID, Grid(*n, LENGTH), SPEED)) for n in sizes])
+    forces = np.array(
+        [film_force(solve_pressure(FilmProblem(bearing, FLUID, Grid(*n, LENGTH)), position, SPEED)) for n in sizes]
+    )
     spacing = np.array([1.0 / n for n, _ in sizes])
     differences = np.linalg.norm(np.diff(forces, axis=0), axis=1)
     order = np.polyfit(np.log(spacing[1:]), np.log(differences), 1)[0]
@@ -147,7 +156,9 @@ def test_centred_rotor_in_a_round_bore_carries_no_load(film):
     """Axisymmetric problem (even with an axial through-flow from p_in > p_out): zero net force."""
     bearing = Bearing(Cylindrical(RADIUS, CLEARANCE), LENGTH)
     options = ModelOptions(film=film, p_in=1e5, p_out=0.0)
-    force = film_force(solve_pressure(bearing, RotorPosition(0.0, 0.0), FLUID, Grid(64, 17, LENGTH), SPEED, options))
+    force = film_force(
+        solve_pressure(FilmProblem(bearing, FLUID, Grid(64, 17, LENGTH), options), RotorPosition(0.0, 0.0), SPEED)
+    )
     assert np.linalg.norm(force) < ZERO_FORCE_TOL * options.p_in * RADIUS * LENGTH
 
 
@@ -173,12 +184,12 @@ def test_mirror_image_gives_the_mirrored_force(cavitation):
     base = _asymmetric_profile()
     mirrored = UserProfile(RADIUS, CLEARANCE, lambda t, z: base.surface(np.pi - t, z))
     position = RotorPosition(-_TILTED.x, _TILTED.y, -_TILTED.tilt_x, _TILTED.tilt_y)
-    f = film_force(solve_pressure(Bearing(base, LENGTH), _TILTED, FLUID, grid, SPEED, options))
-    g = film_force(solve_pressure(Bearing(mirrored, LENGTH), position, FLUID, grid, -SPEED, options))
+    f = film_force(solve_pressure(FilmProblem(Bearing(base, LENGTH), FLUID, grid, options), _TILTED, SPEED))
+    g = film_force(solve_pressure(FilmProblem(Bearing(mirrored, LENGTH), FLUID, grid, options), position, -SPEED))
     assert np.linalg.norm(f) > 1.0  # a real load, N
     assert np.linalg.norm(g - [-f[0], f[1]]) < SYMMETRY_TOL * np.linalg.norm(f)
     # Without reversing the speed the mirrored problem is a different bearing: a test of the test.
-    h = film_force(solve_pressure(Bearing(mirrored, LENGTH), position, FLUID, grid, SPEED, options))
+    h = film_force(solve_pressure(FilmProblem(Bearing(mirrored, LENGTH), FLUID, grid, options), position, SPEED))
     assert np.linalg.norm(h - [-f[0], f[1]]) > 0.1 * np.linalg.norm(f)
 
 
@@ -198,8 +209,10 @@ def test_turning_the_problem_turns_the_force(cavitation):
     base = _asymmetric_profile()
     turned = UserProfile(RADIUS, CLEARANCE, lambda t, z: base.surface(t - beta, z))
     (x, y), (tx, ty) = turn @ [_TILTED.x, _TILTED.y], turn @ [_TILTED.tilt_x, _TILTED.tilt_y]
-    f = film_force(solve_pressure(Bearing(base, LENGTH), _TILTED, FLUID, grid, SPEED, options))
-    g = film_force(solve_pressure(Bearing(turned, LENGTH), RotorPosition(x, y, tx, ty), FLUID, grid, SPEED, options))
+    f = film_force(solve_pressure(FilmProblem(Bearing(base, LENGTH), FLUID, grid, options), _TILTED, SPEED))
+    g = film_force(
+        solve_pressure(FilmProblem(Bearing(turned, LENGTH), FLUID, grid, options), RotorPosition(x, y, tx, ty), SPEED)
+    )
     assert np.linalg.norm(g - turn @ f) < SYMMETRY_TOL * np.linalg.norm(f)
 
 
@@ -242,7 +255,7 @@ def test_side_flow_balances_the_groove_inflow():
     options = ModelOptions(p_in=supply, p_out=supply)
     mismatch = []
     for n in [(96, 17), (192, 33)]:
-        sol = solve_pressure(bearing, position, FLUID, Grid(*n, LENGTH), SPEED, options)
+        sol = solve_pressure(FilmProblem(bearing, FLUID, Grid(*n, LENGTH), options), position, SPEED)
         assert sol.raw_pressure.min() > options.p_cav
         inflow = _groove_inflow(sol)
         mismatch.append(abs(film_loads(sol).side_flow - inflow) / abs(inflow))
@@ -255,7 +268,7 @@ def test_side_flow_of_a_fed_groove_that_stops_short_of_the_ends_converges_with_t
     bearing = Bearing(Cylindrical(RADIUS, CLEARANCE), LENGTH, (groove,))
     position = RotorPosition(0.2 * CLEARANCE, -0.2 * CLEARANCE)
     flows = [
-        film_loads(solve_pressure(bearing, position, FLUID, Grid(*n, LENGTH), SPEED)).side_flow
+        film_loads(solve_pressure(FilmProblem(bearing, FLUID, Grid(*n, LENGTH)), position, SPEED)).side_flow
         for n in [(72, 9), (144, 17), (288, 33)]
     ]
     # A second-order quantity changes 4× less per refinement; accept anything better than 2×.
@@ -269,7 +282,7 @@ def test_side_flow_of_a_full_length_fed_groove_grows_with_the_grid():
     bearing = Bearing(Cylindrical(RADIUS, CLEARANCE), LENGTH, (Groove(math.pi / 2, math.radians(20), 2e5),))
     position = RotorPosition(0.2 * CLEARANCE, -0.2 * CLEARANCE)
     flows = [
-        film_loads(solve_pressure(bearing, position, FLUID, Grid(*n, LENGTH), SPEED)).side_flow
+        film_loads(solve_pressure(FilmProblem(bearing, FLUID, Grid(*n, LENGTH)), position, SPEED)).side_flow
         for n in [(72, 9), (144, 17), (288, 33)]
     ]
     assert flows[0] < flows[1] < flows[2] and flows[2] - flows[1] > flows[1] - flows[0], flows
@@ -281,7 +294,7 @@ def test_side_flow_of_a_plain_bearing_without_supply_is_zero_for_a_through_flow(
     2π R h³ Δp / (12 μ L)."""
     bearing = Bearing(Cylindrical(RADIUS, CLEARANCE), LENGTH)
     options = ModelOptions(film="classical", p_in=1e5)
-    sol = solve_pressure(bearing, RotorPosition(0.0, 0.0), FLUID, Grid(64, 17, LENGTH), SPEED, options)
+    sol = solve_pressure(FilmProblem(bearing, FLUID, Grid(64, 17, LENGTH), options), RotorPosition(0.0, 0.0), SPEED)
     through = 2 * math.pi * bearing.rotor_radius * CLEARANCE**3 * options.p_in / (12 * VISCOSITY * LENGTH)
     assert abs(film_loads(sol).side_flow) < ZERO_FORCE_TOL * through
 
@@ -289,7 +302,9 @@ def test_side_flow_of_a_plain_bearing_without_supply_is_zero_for_a_through_flow(
 def test_petroff_friction_of_a_centred_rotor():
     """Centred rotor: τ = μ ω R / F everywhere, T = 2π μ ω R³ L / F, power T ω."""
     bearing = Bearing(Cylindrical(RADIUS, CLEARANCE), LENGTH)
-    loads = film_loads(solve_pressure(bearing, RotorPosition(0.0, 0.0), FLUID, Grid(64, 17, LENGTH), SPEED))
+    loads = film_loads(
+        solve_pressure(FilmProblem(bearing, FLUID, Grid(64, 17, LENGTH)), RotorPosition(0.0, 0.0), SPEED)
+    )
     radius = bearing.rotor_radius
     torque = 2 * math.pi * VISCOSITY * SPEED * radius**3 * LENGTH / CLEARANCE
     assert loads.friction_torque == pytest.approx(torque, rel=PETROFF_TOL)
@@ -305,7 +320,7 @@ def test_extremes_and_force_components():
     e = 0.6 * CLEARANCE
     position = RotorPosition(e * math.cos(alpha), e * math.sin(alpha))
     bearing = Bearing(Cylindrical(RADIUS, CLEARANCE), LENGTH)
-    sol = solve_pressure(bearing, position, FLUID, grid, SPEED)
+    sol = solve_pressure(FilmProblem(bearing, FLUID, grid), position, SPEED)
     loads = film_loads(sol)
     assert loads.min_film == pytest.approx(CLEARANCE - e, rel=1e-9)  # rounding of radii of size R
     assert math.isclose(loads.min_film_theta, alpha % (2 * math.pi), abs_tol=1e-12)

@@ -16,6 +16,7 @@ from hydrobearing.reynolds.grid import Grid
 from hydrobearing.reynolds.loads import film_force
 from hydrobearing.reynolds.options import ModelOptions
 from hydrobearing.reynolds.pressure import solve_pressure
+from hydrobearing.reynolds.problem import FilmProblem
 
 # Friswell's example bearing (CONVENTIONS.md), whose length is varied for the short-bearing limit.
 SB_RADIUS, SB_CLEARANCE, SB_VISCOSITY, SB_SPEED = 0.05, 1e-4, 0.1, 157.08
@@ -52,7 +53,9 @@ SHORT_POSITION = RotorPosition(0.6 * SB_CLEARANCE * math.cos(-0.5), 0.6 * SB_CLE
 def _short_pressure_error(slenderness: float, velocity=(0.0, 0.0)) -> float:
     bearing, grid = _short_case(slenderness)
     options = ModelOptions(film="classical", cavitation="gumbel")
-    sol = solve_pressure(bearing, SHORT_POSITION, Fluid(SB_VISCOSITY), grid, SB_SPEED, options, velocity)
+    sol = solve_pressure(
+        FilmProblem(bearing, Fluid(SB_VISCOSITY), grid, options), SHORT_POSITION.with_velocity(*velocity), SB_SPEED
+    )
     t, z = np.meshgrid(grid.theta, grid.z, indexing="ij")
     reference = analytic.short_bearing_pressure(
         t, z, (SHORT_POSITION.x, SHORT_POSITION.y), velocity, SB_CLEARANCE, bearing.length, SB_VISCOSITY, SB_SPEED
@@ -84,7 +87,9 @@ def test_uniform_supply_pressure_everywhere(film):
     grooves = (Groove(math.pi / 2, math.radians(20), supply), Groove(-math.pi / 2, math.radians(20), supply))
     bearing = Bearing(Cylindrical(RADIUS, CLEARANCE), LENGTH, grooves)
     options = ModelOptions(film=film, p_in=supply, p_out=supply)
-    sol = solve_pressure(bearing, RotorPosition(0.0, 0.0), Fluid(VISCOSITY), Grid(72, 17, LENGTH), SPEED, options)
+    sol = solve_pressure(
+        FilmProblem(bearing, Fluid(VISCOSITY), Grid(72, 17, LENGTH), options), RotorPosition(0.0, 0.0), SPEED
+    )
     assert np.max(np.abs(sol.pressure - supply)) / supply < UNIFORM_TOL
     assert np.max(np.abs(sol.raw_pressure - supply)) / supply < UNIFORM_TOL
 
@@ -92,7 +97,9 @@ def test_uniform_supply_pressure_everywhere(film):
 def test_gumbel_clips_only_the_unknowns():
     bearing = Bearing(Elliptical(RADIUS, CLEARANCE, 0.4), LENGTH)
     options = ModelOptions(p_cav=-1e4)
-    sol = solve_pressure(bearing, _ELLIPTICAL_POSITION, Fluid(VISCOSITY), Grid(64, 17, LENGTH), SPEED, options)
+    sol = solve_pressure(
+        FilmProblem(bearing, Fluid(VISCOSITY), Grid(64, 17, LENGTH), options), _ELLIPTICAL_POSITION, SPEED
+    )
     assert sol.raw_pressure.min() < options.p_cav  # the case does cavitate
     interior = sol.pressure[:, 1:-1]
     assert np.array_equal(interior, np.maximum(sol.raw_pressure[:, 1:-1], options.p_cav))
@@ -102,7 +109,7 @@ def test_gumbel_clips_only_the_unknowns():
 
 def test_factor_is_kept_for_new_right_hand_sides():
     bearing = Bearing(Elliptical(RADIUS, CLEARANCE, 0.4), LENGTH)
-    sol = solve_pressure(bearing, _ELLIPTICAL_POSITION, Fluid(VISCOSITY), Grid(64, 17, LENGTH), SPEED)
+    sol = solve_pressure(FilmProblem(bearing, Fluid(VISCOSITY), Grid(64, 17, LENGTH)), _ELLIPTICAL_POSITION, SPEED)
     again = sol.operator.expand(sol.solve_linear(sol.operator.rhs()))
     assert np.max(np.abs(again - sol.raw_pressure)) <= SAME_SYSTEM_TOL * np.max(np.abs(sol.raw_pressure))
 
@@ -117,7 +124,9 @@ def test_reynolds_cavitation_is_complementary(p_cav):
     """p ≥ p_cav, w = A p − b ≥ 0 and (p − p_cav) w = 0 on every unknown node."""
     bearing = Bearing(Elliptical(RADIUS, CLEARANCE, 0.4), LENGTH)
     options = ModelOptions(cavitation="reynolds", p_cav=p_cav)
-    sol = solve_pressure(bearing, _ELLIPTICAL_POSITION, Fluid(VISCOSITY), Grid(96, 25, LENGTH), SPEED, options)
+    sol = solve_pressure(
+        FilmProblem(bearing, Fluid(VISCOSITY), Grid(96, 25, LENGTH), options), _ELLIPTICAL_POSITION, SPEED
+    )
     assert sol.converged and sol.iterations >= 1, sol.message
     op = sol.operator
     unknown = op.free >= 0
@@ -143,9 +152,9 @@ def test_reynolds_matches_gumbel_once_the_supply_prevents_cavitation():
     gaps, cavitated, last = [], [], None
     for supply in (0.0, 1e5, 2e5, 3e5, 5e5):
         kw = dict(p_in=supply, p_out=supply)
-        gumbel = solve_pressure(bearing, position, Fluid(VISCOSITY), grid, SPEED, ModelOptions(**kw))
+        gumbel = solve_pressure(FilmProblem(bearing, Fluid(VISCOSITY), grid, ModelOptions(**kw)), position, SPEED)
         reynolds = solve_pressure(
-            bearing, position, Fluid(VISCOSITY), grid, SPEED, ModelOptions(cavitation="reynolds", **kw)
+            FilmProblem(bearing, Fluid(VISCOSITY), grid, ModelOptions(cavitation="reynolds", **kw)), position, SPEED
         )
         f_g, f_r = film_force(gumbel), film_force(reynolds)
         gaps.append(np.linalg.norm(f_r - f_g) / np.linalg.norm(f_g))
@@ -165,7 +174,9 @@ def test_reynolds_matches_gumbel_once_the_supply_prevents_cavitation():
 def test_rotor_touching_the_stator_raises_contact_error():
     bearing = Bearing(Cylindrical(RADIUS, CLEARANCE), LENGTH)
     with pytest.raises(ContactError, match="film thickness must be > 0 everywhere"):
-        solve_pressure(bearing, RotorPosition(0.0, -1.01 * CLEARANCE), Fluid(VISCOSITY), Grid(64, 17, LENGTH), SPEED)
+        solve_pressure(
+            FilmProblem(bearing, Fluid(VISCOSITY), Grid(64, 17, LENGTH)), RotorPosition(0.0, -1.01 * CLEARANCE), SPEED
+        )
 
 
 def test_tilted_rotor_touching_at_one_end_raises_contact_error():
@@ -173,7 +184,9 @@ def test_tilted_rotor_touching_at_one_end_raises_contact_error():
     bearing = Bearing(Cylindrical(RADIUS, CLEARANCE), LENGTH)
     tilt = 2.2 * CLEARANCE / LENGTH
     with pytest.raises(ContactError, match=r"film thickness must be > 0.*z = (0|0\.02) m"):
-        solve_pressure(bearing, RotorPosition(0.0, 0.0, tilt_y=tilt), Fluid(VISCOSITY), Grid(64, 17, LENGTH), SPEED)
+        solve_pressure(
+            FilmProblem(bearing, Fluid(VISCOSITY), Grid(64, 17, LENGTH)), RotorPosition(0.0, 0.0, tilt_y=tilt), SPEED
+        )
 
 
 def test_groove_narrower_than_the_grid_spacing_is_refused():
@@ -182,7 +195,7 @@ def test_groove_narrower_than_the_grid_spacing_is_refused():
     narrow = Groove(0.5 * grid.dtheta * 17, 0.5 * grid.dtheta, 1e5)
     bearing = Bearing(Cylindrical(RADIUS, CLEARANCE), LENGTH, (narrow,))
     with pytest.raises(InvalidParameterError, match="groove 0 width must be at least the grid spacing"):
-        solve_pressure(bearing, RotorPosition(0.0, 0.0), Fluid(VISCOSITY), grid, SPEED)
+        solve_pressure(FilmProblem(bearing, Fluid(VISCOSITY), grid), RotorPosition(0.0, 0.0), SPEED)
 
 
 def test_groove_narrower_than_the_grid_spacing_is_refused_wherever_it_sits():
@@ -190,14 +203,14 @@ def test_groove_narrower_than_the_grid_spacing_is_refused_wherever_it_sits():
     narrow = Groove(16 * grid.dtheta, 0.5 * grid.dtheta, 1e5)  # centred on node 16
     bearing = Bearing(Cylindrical(RADIUS, CLEARANCE), LENGTH, (narrow,))
     with pytest.raises(InvalidParameterError, match="groove 0 width"):
-        solve_pressure(bearing, RotorPosition(0.0, 0.0), Fluid(VISCOSITY), grid, SPEED)
+        solve_pressure(FilmProblem(bearing, Fluid(VISCOSITY), grid), RotorPosition(0.0, 0.0), SPEED)
 
 
 def test_overlapping_grooves_are_refused():
     grooves = (Groove(0.0, 0.4, 1e5), Groove(0.3, 0.4, 1e5))
     bearing = Bearing(Cylindrical(RADIUS, CLEARANCE), LENGTH, grooves)
     with pytest.raises(InvalidParameterError, match="grooves must not overlap; groove 1"):
-        solve_pressure(bearing, RotorPosition(0.0, 0.0), Fluid(VISCOSITY), Grid(64, 17, LENGTH), SPEED)
+        solve_pressure(FilmProblem(bearing, Fluid(VISCOSITY), Grid(64, 17, LENGTH)), RotorPosition(0.0, 0.0), SPEED)
 
 
 def test_unknown_film_model_is_refused():

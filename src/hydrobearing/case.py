@@ -30,24 +30,24 @@ from .dynamics.coefficients import DynamicCoefficients, dynamic_coefficients
 from .dynamics.equilibrium import EquilibriumResult, find_equilibrium
 from .dynamics.stability import GRAVITY, kxx_minus_kxy, lund_stability
 from .errors import InvalidParameterError
-from .geometry import Bearing, Groove, RotorPosition, make_profile
+from .geometry import Bearing, Groove, RotorState, make_profile
+from .reynolds.cavitation import CAVITATION_MODELS, DEFAULT_CAVITATION
 from .reynolds.fluid import Fluid
 from .reynolds.grid import Grid
 from .reynolds.loads import FilmLoads, film_loads
 from .reynolds.options import ModelOptions
 from .reynolds.pressure import PressureSolution, solve_pressure
+from .reynolds.problem import FilmProblem
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
 
-#: Default grid (θ × z) per cavitation model, from the grid study in the README (benchmarks/sample.py): the
-#: coarsest at which ε, φ and every coefficient (each against the largest entry of its matrix) are within
-#: 1 % of the grid four times finer in each direction, on the paper's three cases. The Reynolds rupture line
-#: moves by whole nodes between grids, so it needs a finer grid than the Gumbel field.
-DEFAULT_GRIDS = {"gumbel": (64, 16), "reynolds": (128, 32)}
-DEFAULT_N_THETA, DEFAULT_N_Z = DEFAULT_GRIDS["gumbel"]
+#: Default grid (θ × z) per cavitation model: each strategy's ``default_grid`` (:mod:`hydrobearing.reynolds.cavitation`
+#: gives the grid study behind it).
+DEFAULT_GRIDS = {name: model.default_grid for name, model in CAVITATION_MODELS.items()}
+DEFAULT_N_THETA, DEFAULT_N_Z = DEFAULT_GRIDS[DEFAULT_CAVITATION]
 
 _KEYS = {
     "bearing": {
@@ -72,18 +72,36 @@ _GROOVE_KEYS = {"angle_deg", "width_deg", "pressure", "axial_fraction"}
 
 @dataclass(frozen=True)
 class Case:
-    """A validated case. Exactly one of ``position`` and ``load`` is set."""
+    """A validated case: the film problem and the operating point. Exactly one of ``position`` and ``load`` is set.
 
-    bearing: Bearing
-    fluid: Fluid
-    grid: Grid
-    options: ModelOptions
+    problem : bearing, fluid, grid and model (built once for the case); speed : ω, rad/s; position : the rotor
+    state when it is given (tilt included); load : N, at ``load_angle`` (rad, CCW from +x; −π/2 = down);
+    tilt : (dx/dz, dy/dz) of the rotor, held through the equilibrium.
+    """
+
+    problem: FilmProblem
     speed: float
-    position: RotorPosition | None = None
+    position: RotorState | None = None
     load: float | None = None
     load_angle: float = -math.pi / 2
     tilt: tuple[float, float] = (0.0, 0.0)
     name: str = ""
+
+    @property
+    def bearing(self) -> Bearing:
+        return self.problem.bearing
+
+    @property
+    def fluid(self) -> Fluid:
+        return self.problem.fluid
+
+    @property
+    def grid(self) -> Grid:
+        return self.problem.grid
+
+    @property
+    def options(self) -> ModelOptions:
+        return self.problem.options
 
 
 def _table(data: Mapping[str, Any], name: str, required: bool = True) -> dict:
@@ -156,7 +174,7 @@ def load_case(source: str | Path | Mapping[str, Any]) -> Case:
     fluid = Fluid(_require(f, "fluid", "viscosity"), f.get("density", 870.0))
     options = ModelOptions(**_table(data, "model", required=False))
     gtab = _table(data, "grid", required=False)
-    n_theta, n_z = DEFAULT_GRIDS[options.cavitation]
+    n_theta, n_z = options.cavitation_model.default_grid
     grid = Grid(gtab.get("n_theta", n_theta), gtab.get("n_z", n_z), bearing.length)
     if options.p_in < options.p_cav or options.p_out < options.p_cav:
         raise InvalidParameterError(
@@ -172,11 +190,12 @@ def load_case(source: str | Path | Mapping[str, Any]) -> Case:
     position = load = None
     if has_pos:
         x, y = _pair(op["position"], "position")
-        position = RotorPosition(x, y, *tilt)
+        position = RotorState(x, y, *tilt)
     else:
         load = check_positive("load", op["load"], unit="N")
     load_angle = math.radians(check_finite("load_angle_deg", op.get("load_angle_deg", -90.0)))
-    return Case(bearing, fluid, grid, options, speed, position, load, load_angle, tilt, str(data.get("name", "")))
+    problem = FilmProblem(bearing, fluid, grid, options)
+    return Case(problem, speed, position, load, load_angle, tilt, str(data.get("name", "")))
 
 
 @dataclass(frozen=True, eq=False)
@@ -247,19 +266,9 @@ def solve_case(source: str | Path | Mapping[str, Any] | Case) -> CaseResult:
     """Solve a case: the pressure at a given position, or the equilibrium under a load with K and C."""
     case = source if isinstance(source, Case) else load_case(source)
     if case.position is not None:
-        sol = solve_pressure(case.bearing, case.position, case.fluid, case.grid, case.speed, case.options)
+        sol = solve_pressure(case.problem, case.position, case.speed)
         return CaseResult(case, sol, film_loads(sol))
-    initial = None
-    eq = find_equilibrium(
-        case.bearing,
-        case.fluid,
-        case.grid,
-        case.speed,
-        case.load,
-        case.load_angle,
-        case.options,
-        initial=initial,
-    )
+    eq = find_equilibrium(case.problem, case.speed, case.load, case.load_angle, tilt=case.tilt)
     kc = dynamic_coefficients(eq.solution, case.options.coefficients)
     return CaseResult(case, eq.solution, film_loads(eq.solution), eq, kc)
 

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidParameterError
+from ..reynolds.cavitation import CAVITATION_MODELS, DEFAULT_CAVITATION
 
 
 def parse_speeds(text: str) -> np.ndarray:
@@ -65,7 +66,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     q.add_argument("outdir", metavar="OUTDIR", help="output folder")
     q.add_argument(
-        "--cavitation", choices=("gumbel", "reynolds"), default="gumbel", help="default gumbel (the paper's)"
+        "--cavitation",
+        choices=tuple(CAVITATION_MODELS),
+        default=DEFAULT_CAVITATION,
+        help=f"default {DEFAULT_CAVITATION} (the paper's)",
     )
     q.add_argument("--method", choices=("perturbation", "least-squares"), default="perturbation")
     q.add_argument("--grid", metavar="NTHETAxNZ", help="grid, e.g. 96x24 (default: the case default)")

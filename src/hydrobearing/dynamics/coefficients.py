@@ -93,17 +93,8 @@ def _least_squares(solution: PressureSolution, amplitude: float, samples: int) -
             shift[k] = dq[n]
             vel = [0.0, 0.0]
             vel[k] = dv[n]
-            start = None if solution.options.cavitation == "gumbel" else ~solution.active
-            s = solve_pressure(
-                solution.bearing,
-                solution.position.moved(*shift),
-                solution.fluid,
-                solution.grid,
-                solution.speed,
-                solution.options,
-                velocity=tuple(vel),
-                initial_cavitated=start,
-            )
+            state = solution.state.moved(*shift).with_velocity(*vel)
+            s = solve_pressure(solution.problem, state, solution.speed, start=solution)
             counts["pressure"] += 1
             counts["factorizations"] += s.factorizations
             counts["linear"] += s.solves

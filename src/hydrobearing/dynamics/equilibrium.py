@@ -11,6 +11,7 @@ direction, so elliptical, worn and grooved bores start inside their own film.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -18,16 +19,15 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .._checks import check_finite, check_int, check_positive, check_range
-from ..errors import ContactError, LoadCapacityError
-from ..geometry.bearing import Bearing
-from ..geometry.rotor import RotorPosition
+from ..errors import ContactError, InvalidParameterError, LoadCapacityError
+from ..geometry.grooves import Groove
+from ..geometry.rotor import RotorState
 from ..reynolds.assembly import grid_surfaces
-from ..reynolds.fluid import Fluid
 from ..reynolds.grid import Grid
 from ..reynolds.linearization import force_sensitivity
 from ..reynolds.loads import film_force
-from ..reynolds.options import ModelOptions
 from ..reynolds.pressure import PressureSolution, solve_pressure
+from ..reynolds.problem import FilmProblem
 
 #: Smallest film allowed during the iteration, as a fraction of the clearance. Below it the pressure peak
 #: is narrower than any practical grid resolves; a load that needs a thinner film is refused.
@@ -49,13 +49,40 @@ def _coarse(grid: Grid) -> Grid | None:
     return Grid(n_theta, n_z, grid.length)
 
 
+def coarse_problem(problem: FilmProblem) -> FilmProblem | None:
+    """The problem on the nested-iteration start grid, or None when there is none.
+
+    A groove narrower than the coarse spacing cannot be represented there although the user's grid resolves it:
+    on the coarse grid it is widened to one coarse spacing (about its centre) — the coarse answer is only a
+    start, which the fine Newton iteration corrects. Where even that cannot be represented (widened grooves
+    that would overlap, an axial extent below one coarse plane) there is no coarse start.
+    """
+    grid = _coarse(problem.grid)
+    if grid is None:
+        return None
+    bearing = problem.bearing
+    if bearing.grooves:
+        # 1e-9 above the spacing: the groove check allows a relative 1e-9 below it, so this always passes.
+        floor = grid.dtheta * (1.0 + 1e-9)
+        grooves = tuple(
+            g if g.width >= floor else Groove(g.angle, min(floor, math.pi * (1 - 1e-12)), g.pressure, g.axial_fraction)
+            for g in bearing.grooves
+        )
+        bearing = dataclasses.replace(bearing, grooves=grooves)
+    try:
+        return problem.on_grid(grid, bearing)
+    except InvalidParameterError:
+        return None
+
+
 @dataclass(frozen=True, eq=False)
 class EquilibriumResult:
     """Equilibrium position and the solution there.
 
     position : (2,) rotor centre (x, y), m; solution : the pressure solution at it (its factor is reused for
-    the dynamic coefficients); residual : |f + W| / W; iterations : Newton iterations; pressure_solves,
-    factorizations, linear_solves : work counts; converged, message : outcome.
+    the dynamic coefficients; ``solution.state`` is the whole equilibrium state, tilt included);
+    residual : |f + W| / W; iterations : Newton iterations; pressure_solves, factorizations, linear_solves :
+    work counts; converged, message : outcome.
     """
 
     position: np.ndarray
@@ -106,19 +133,21 @@ def load_vector(load: float, load_angle: float = -math.pi / 2) -> np.ndarray:
     return load * np.array([math.cos(load_angle), math.sin(load_angle)])
 
 
-def _film_at(bearing: Bearing, grid: Grid, position: RotorPosition) -> float:
-    r_o, r_i = grid_surfaces(bearing, position, grid, "node")
+def _film_at(problem: FilmProblem, state: RotorState) -> float:
+    r_o, r_i = grid_surfaces(problem, state, "node")
     return float(np.min(r_o - r_i))
 
 
-def _max_eccentricity_along(bearing: Bearing, grid: Grid, direction: np.ndarray) -> float:
-    """Largest centre offset (m) along ``direction`` with a positive film everywhere (geometry only)."""
+def _max_eccentricity_along(problem: FilmProblem, tilted: RotorState, direction: np.ndarray) -> float:
+    """Largest centre offset (m) along ``direction`` with a positive film everywhere, for the tilt of ``tilted``
+    (geometry only)."""
+    bearing = problem.bearing
     floor = MIN_FILM_FRACTION * bearing.clearance
     hi = bearing.clearance + 2.0 * bearing.clearance  # worn bores let the rotor past the clearance circle
     lo = 0.0
 
     def ok(e: float) -> bool:
-        return _film_at(bearing, grid, RotorPosition(*(e * direction))) > floor
+        return _film_at(problem, tilted.at(*(e * direction))) > floor
 
     if ok(hi):
         return hi
@@ -128,19 +157,23 @@ def _max_eccentricity_along(bearing: Bearing, grid: Grid, direction: np.ndarray)
     return lo
 
 
-def initial_guess(bearing: Bearing, fluid: Fluid, grid: Grid, speed: float, load: np.ndarray) -> RotorPosition:
-    """Plain-bearing estimate of the equilibrium, capped inside the actual bore.
+def initial_guess(
+    problem: FilmProblem, speed: float, load: np.ndarray, tilt: tuple[float, float] = (0.0, 0.0)
+) -> RotorState:
+    """Plain-bearing estimate of the equilibrium (a state with ``tilt``), capped inside the actual bore.
 
     The load capacity is taken as the harmonic combination 1/W = 1/W_short + 1/W_long of the Ocvirk and the
     half-Sommerfeld long-bearing capacities (each exact in its limit), solved for ε; the attitude angle is the
     short-bearing one. Only a start: Newton corrects it.
     """
+    bearing = problem.bearing
+    tilted = RotorState(0.0, 0.0, *tilt)
     radius, length = bearing.rotor_radius, bearing.length
-    mu, w = fluid.viscosity, float(np.linalg.norm(load))
+    mu, w = problem.fluid.viscosity, float(np.linalg.norm(load))
     load_dir = load / w
     # The clearance that matters is the gap along the load: (1 − m) F for an elliptical bore, more than F
     # for a worn one. Measured on the paper's elliptical case (m = 0.4) this saves 2–3 Newton iterations.
-    c = min(max(_max_eccentricity_along(bearing, grid, load_dir), 0.05 * bearing.clearance), 3 * bearing.clearance)
+    c = min(max(_max_eccentricity_along(problem, tilted, load_dir), 0.05 * bearing.clearance), 3 * bearing.clearance)
 
     def capacity(eps: float) -> float:
         short = (
@@ -168,21 +201,19 @@ def initial_guess(bearing: Bearing, fluid: Fluid, grid: Grid, speed: float, load
             math.sin(phi) * load_dir[0] + math.cos(phi) * load_dir[1],
         ]
     )
-    e_cap = 0.8 * _max_eccentricity_along(bearing, grid, direction)
+    e_cap = 0.8 * _max_eccentricity_along(problem, tilted, direction)
     e = min(eps * c, e_cap)
-    return RotorPosition(*(e * direction))
+    return tilted.at(*(e * direction))
 
 
 def find_equilibrium(
-    bearing: Bearing,
-    fluid: Fluid,
-    grid: Grid,
+    problem: FilmProblem,
     speed: float,
     load: float,
     load_angle: float = -math.pi / 2,
-    options: ModelOptions = ModelOptions(),
     *,
-    initial: RotorPosition | None = None,
+    initial: RotorState | None = None,
+    tilt: tuple[float, float] | None = None,
     tolerance: float = 1e-10,
     max_iterations: int = 50,
 ) -> EquilibriumResult:
@@ -190,9 +221,13 @@ def find_equilibrium(
 
     Parameters
     ----------
+    problem : the :class:`~hydrobearing.reynolds.problem.FilmProblem` (bearing, fluid, grid, model)
     speed : rotor speed ω, rad/s (> 0)
+    initial : starting state (default: :func:`initial_guess`); its tilt is the rotor's tilt, held fixed while
+        the centre moves; its velocity is ignored (an equilibrium is static)
+    tilt : (dx/dz, dy/dz) of the rotor when there is no ``initial`` state (default aligned); given with
+        ``initial`` it must equal that state's tilt
     tolerance : target residual |f + W| / W
-    initial : starting position (default: :func:`initial_guess`)
 
     Raises
     ------
@@ -205,30 +240,33 @@ def find_equilibrium(
     load_angle = check_finite("load_angle", load_angle)
     tolerance = check_range("tolerance", tolerance, 0.0, 1e-2, closed="neither")
     max_iterations = check_int("max_iterations", max_iterations, 1)
+    if tilt is not None:
+        tilt = (check_finite("tilt[0]", tilt[0]), check_finite("tilt[1]", tilt[1]))
+        if initial is not None and initial.tilt != tilt:
+            raise InvalidParameterError(
+                f"tilt must equal the initial state's tilt {initial.tilt} when both are given; got {tilt}"
+            )
     load_vec = load_vector(w, load_angle)
-    c = bearing.clearance
+    c = problem.bearing.clearance
     floor = MIN_FILM_FRACTION * c
     counts = {"pressure": 0, "factorizations": 0, "linear": 0}
     start_message = ""
     if initial is not None:
-        q = initial
+        q = initial.with_velocity(0.0, 0.0)
     else:
-        coarse_grid = _coarse(grid)
+        coarse_problem_ = coarse_problem(problem)
         # The start only needs the bore's gap to a fraction of F: scan it on the coarse grid when there is one.
-        q = initial_guess(bearing, fluid, coarse_grid or grid, speed, load_vec)
-        if coarse_grid is not None:
+        q = initial_guess(coarse_problem_ or problem, speed, load_vec, tilt or (0.0, 0.0))
+        if coarse_problem_ is not None:
             # Nested iteration: the equilibrium on a grid 4× coarser each way costs ~1/16 of a fine iteration per
             # step and lands within a few % of the fine one, where Newton is already quadratic — measured on the
             # paper's cases, 3 fine iterations instead of 5.
             try:
                 coarse = find_equilibrium(
-                    bearing,
-                    fluid,
-                    coarse_grid,
+                    coarse_problem_,
                     speed,
                     w,
                     load_angle,
-                    options,
                     initial=q,
                     tolerance=COARSE_TOLERANCE,
                     max_iterations=max_iterations,
@@ -241,13 +279,13 @@ def find_equilibrium(
                     "factorizations": coarse.factorizations,
                     "linear": coarse.linear_solves,
                 }
-                if coarse.converged and _film_at(bearing, grid, RotorPosition(*coarse.position)) > floor:
-                    q = RotorPosition(*coarse.position, q.tilt_x, q.tilt_y)
-                    start_message = f" (started from a {coarse_grid.n_theta}x{coarse_grid.n_z} grid)"
+                if coarse.converged and _film_at(problem, q.at(*coarse.position)) > floor:
+                    q = q.at(*coarse.position)
+                    grid = coarse_problem_.grid
+                    start_message = f" (started from a {grid.n_theta}x{grid.n_z} grid)"
 
-    def solve(position: RotorPosition, previous: PressureSolution | None) -> PressureSolution:
-        start = None if previous is None or options.cavitation == "gumbel" else ~previous.active
-        s = solve_pressure(bearing, position, fluid, grid, speed, options, initial_cavitated=start)
+    def solve(state: RotorState, previous: PressureSolution | None) -> PressureSolution:
+        s = solve_pressure(problem, state, speed, start=previous)
         counts["pressure"] += 1
         counts["factorizations"] += s.factorizations
         counts["linear"] += s.solves
@@ -274,7 +312,7 @@ def find_equilibrium(
         if length > MAX_STEP_FRACTION * c:
             step *= MAX_STEP_FRACTION * c / length
         current_film = float(sol.film_thickness.min())
-        if current_film < 2 * floor and _film_at(bearing, grid, sol.position.moved(*step)) <= floor:
+        if current_film < 2 * floor and _film_at(problem, sol.state.moved(*step)) <= floor:
             raise LoadCapacityError(
                 f"load must be one the film can carry at speed {speed:g} rad/s; got {w:g} N: the smallest "
                 f"film reached was {smallest_film:.4g} m ({smallest_film / c:.3g} of the clearance) with the "
@@ -282,8 +320,8 @@ def find_equilibrium(
             )
         accepted = False
         for _ in range(MAX_BACKTRACKS):
-            trial = sol.position.moved(*step)
-            if _film_at(bearing, grid, trial) <= floor:
+            trial = sol.state.moved(*step)
+            if _film_at(problem, trial) <= floor:
                 step *= 0.5
                 continue
             try:
@@ -312,7 +350,7 @@ def find_equilibrium(
     elif not message:
         message = f"not converged after {max_iterations} iterations (residual {residual:.3g})"
     return EquilibriumResult(
-        position=np.array([sol.position.x, sol.position.y]),
+        position=np.array([sol.state.x, sol.state.y]),
         solution=sol,
         load=load_vec,
         converged=bool(converged),

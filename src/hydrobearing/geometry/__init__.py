@@ -3,7 +3,7 @@
 from .bearing import Bearing
 from .grooves import Groove, groove_pressure
 from .profiles import Composite, Cylindrical, Elliptical, Profile, UserProfile, Worn, make_profile
-from .rotor import RotorPosition, rotor_surface, rotor_surface_gradient
+from .rotor import RotorPosition, RotorState, rotor_surface, rotor_surface_gradient
 
 __all__ = [
     "Bearing",
@@ -13,6 +13,7 @@ __all__ = [
     "Groove",
     "Profile",
     "RotorPosition",
+    "RotorState",
     "UserProfile",
     "Worn",
     "groove_pressure",

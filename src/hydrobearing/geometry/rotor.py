@@ -1,7 +1,7 @@
 """The rotor surface R_θ(θ, z) from the rotor centre (CONVENTIONS.md, "Surfaces").
 
-A :class:`RotorPosition` holds the centre (x, y) at mid-length and an optional tilt (the centre's slope along z,
-for misalignment): the centre at height z is (x + tilt_x (z − L/2), y + tilt_y (z − L/2)).
+A :class:`RotorState` holds the centre (x, y) at mid-length, an optional tilt (the centre's slope along z, for
+misalignment) and the centre's velocity: the centre at height z is (x + tilt_x (z − L/2), y + tilt_y (z − L/2)).
 """
 
 from __future__ import annotations
@@ -15,17 +15,26 @@ from .._checks import check_finite
 
 
 @dataclass(frozen=True)
-class RotorPosition:
-    """Rotor centre at mid-length, m, and its slopes dx/dz, dy/dz (dimensionless, misalignment)."""
+class RotorState:
+    """Where the rotor is and how it moves: what an equilibrium or a coefficient iteration changes.
+
+    x, y : rotor centre at mid-length, m; tilt_x, tilt_y : its slopes dx/dz, dy/dz (dimensionless,
+    misalignment); vx, vy : velocity of the centre ẋ, ẏ, m/s (the squeeze term). Tilt and velocity travel
+    with the position, so a displaced state keeps them.
+    """
 
     x: float
     y: float
     tilt_x: float = 0.0
     tilt_y: float = 0.0
+    vx: float = 0.0
+    vy: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("x", "y", "tilt_x", "tilt_y"):
             object.__setattr__(self, name, check_finite(f"position.{name}", getattr(self, name)))
+        for name in ("vx", "vy"):
+            object.__setattr__(self, name, check_finite(f"velocity.{name}", getattr(self, name)))
 
     @property
     def eccentricity(self) -> float:
@@ -37,9 +46,27 @@ class RotorPosition:
         """Angle α_r = atan2(y, x) of the line of centres, rad."""
         return math.atan2(self.y, self.x)
 
-    def moved(self, dx: float = 0.0, dy: float = 0.0) -> RotorPosition:
-        """A new position displaced by (dx, dy), m (the original is unchanged)."""
-        return RotorPosition(self.x + dx, self.y + dy, self.tilt_x, self.tilt_y)
+    @property
+    def tilt(self) -> tuple[float, float]:
+        """(dx/dz, dy/dz), dimensionless."""
+        return (self.tilt_x, self.tilt_y)
+
+    @property
+    def velocity(self) -> tuple[float, float]:
+        """(ẋ, ẏ), m/s."""
+        return (self.vx, self.vy)
+
+    def moved(self, dx: float = 0.0, dy: float = 0.0) -> RotorState:
+        """A new state displaced by (dx, dy), m, with the same tilt and velocity (the original is unchanged)."""
+        return RotorState(self.x + dx, self.y + dy, self.tilt_x, self.tilt_y, self.vx, self.vy)
+
+    def at(self, x: float, y: float) -> RotorState:
+        """The same tilt and velocity with the centre at (x, y), m."""
+        return RotorState(x, y, self.tilt_x, self.tilt_y, self.vx, self.vy)
+
+    def with_velocity(self, vx: float = 0.0, vy: float = 0.0) -> RotorState:
+        """The same position and tilt moving at (ẋ, ẏ) = (vx, vy), m/s."""
+        return RotorState(self.x, self.y, self.tilt_x, self.tilt_y, vx, vy)
 
     def centre(self, z: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray]:
         """Rotor centre (x_c(z), y_c(z)), m, at axial positions ``z`` (m) for a bearing of ``length`` (m)."""
@@ -47,8 +74,12 @@ class RotorPosition:
         return self.x + self.tilt_x * dz, self.y + self.tilt_y * dz
 
 
+#: The name used before the velocity joined the state; the same class.
+RotorPosition = RotorState
+
+
 def rotor_surface(
-    theta: np.ndarray, z: np.ndarray, position: RotorPosition, rotor_radius: float, length: float
+    theta: np.ndarray, z: np.ndarray, position: RotorState, rotor_radius: float, length: float
 ) -> np.ndarray:
     """Rotor surface radius R_θ(θ, z), m, along the ray at angle θ from the stator centre.
 
@@ -72,7 +103,7 @@ def rotor_surface_from_trig(
 
 
 def rotor_surface_gradient(
-    theta: np.ndarray, z: np.ndarray, position: RotorPosition, rotor_radius: float, length: float
+    theta: np.ndarray, z: np.ndarray, position: RotorState, rotor_radius: float, length: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """∂R_θ/∂x and ∂R_θ/∂y (dimensionless) for a rigid shift of the rotor centre, on broadcast θ, z.
 

@@ -120,13 +120,14 @@ def pressure_surface(result: Any, path: str | Path) -> Path:
 
 
 def midplane_pressure(result: Any, path: str | Path) -> Path:
-    """Pressure at mid-length p(θ, L/2), MPa; for Gumbel cavitation also the unclipped linear solution."""
+    """Pressure at mid-length p(θ, L/2), MPa; where the cavitation model clips the linear solution (Gumbel) also
+    the unclipped solution."""
     sol, name = _unpack(result)
     theta_deg, p = _closed(sol.theta, _midplane(sol.pressure, sol.z) / 1e6)
     fig = _figure()
     ax = fig.add_subplot()
     ax.plot(theta_deg, p, "C0-", label=f"p ({sol.options.cavitation} cavitation)")
-    if sol.options.cavitation == "gumbel":
+    if sol.problem.cavitation_model.clips_solution:
         _, raw = _closed(sol.theta, _midplane(sol.raw_pressure, sol.z) / 1e6)
         ax.plot(theta_deg, raw, "C0:", label="linear solution before clipping")
     ax.axhline(sol.options.p_cav / 1e6, color="0.5", linewidth=0.8, label="p_cav")

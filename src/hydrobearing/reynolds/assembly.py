@@ -17,7 +17,6 @@ b(v) = b_couette + b_fixed + v_x b_x + v_y b_y, and a velocity perturbation need
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,12 +24,10 @@ import scipy.sparse as sp
 
 from ..errors import ContactError
 from ..geometry.bearing import Bearing
-from ..geometry.grooves import groove_pressure
-from ..geometry.rotor import RotorPosition, rotor_surface, rotor_surface_from_trig
+from ..geometry.rotor import RotorState, rotor_surface, rotor_surface_from_trig
 from .film import reynolds_coefficients
-from .fluid import Fluid
 from .grid import Grid
-from .options import ModelOptions
+from .problem import FilmProblem
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,41 +81,24 @@ class FilmOperator:
         return full.reshape(self.grid.shape)
 
 
-def surfaces(
-    bearing: Bearing, position: RotorPosition, theta: np.ndarray, z: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
+def surfaces(bearing: Bearing, state: RotorState, theta: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Stator and rotor surfaces R_o, R_θ (m) on the outer product of ``theta`` and ``z``."""
     t, zz = np.meshgrid(theta, z, indexing="ij")
     r_o = bearing.profile.surface(t, zz)
-    r_i = rotor_surface(t, zz, position, bearing.rotor_radius, bearing.length)
+    r_i = rotor_surface(t, zz, state, bearing.rotor_radius, bearing.length)
     return r_o, r_i
 
 
-@functools.lru_cache(maxsize=64)
-def _stator_on(bearing: Bearing, grid: Grid, where: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    # The stator does not move: an equilibrium iteration or a coefficient study evaluates it at the same
-    # points dozens of times, so it is memoized per (bearing, grid), both immutable; arrays are read-only.
-    # Returned: cos θ, sin θ, z − L/2 (broadcastable to the point set) and R_o on it.
-    theta = grid.theta_half if where == "theta_face" else grid.theta
-    z = grid.z_half if where == "z_face" else grid.z
-    t, zz = np.meshgrid(theta, z, indexing="ij")
-    r_o = np.ascontiguousarray(bearing.profile.surface(t, zz), dtype=float)
-    cos_t, sin_t = np.cos(theta)[:, None], np.sin(theta)[:, None]
-    dz = (z - 0.5 * bearing.length)[None, :]
-    for a in (cos_t, sin_t, dz, r_o):
-        a.setflags(write=False)
-    return cos_t, sin_t, dz, r_o
-
-
-def grid_surfaces(bearing: Bearing, position: RotorPosition, grid: Grid, where: str) -> tuple[np.ndarray, np.ndarray]:
+def grid_surfaces(problem: FilmProblem, state: RotorState, where: str) -> tuple[np.ndarray, np.ndarray]:
     """Stator and rotor surfaces R_o, R_θ (m) on the grid's nodes, θ-faces or z-faces (``where``).
 
-    The rotor surface is :func:`~hydrobearing.geometry.rotor.rotor_surface_from_trig` on the cached cos/sin.
+    The stator part is the problem's (evaluated once); the rotor surface is
+    :func:`~hydrobearing.geometry.rotor.rotor_surface_from_trig` on its cos/sin.
     """
-    cos_t, sin_t, dz, r_o = _stator_on(bearing, grid, where)
-    xc = position.x + position.tilt_x * dz
-    yc = position.y + position.tilt_y * dz
-    return r_o, rotor_surface_from_trig(cos_t, sin_t, xc, yc, bearing.rotor_radius)
+    st = problem.stator[where]
+    xc = state.x + state.tilt_x * st.dz
+    yc = state.y + state.tilt_y * st.dz
+    return st.radius, rotor_surface_from_trig(st.cos_theta, st.sin_theta, xc, yc, problem.bearing.rotor_radius)
 
 
 def _check_film(h: np.ndarray, theta: np.ndarray, z: np.ndarray, where: str) -> None:
@@ -146,24 +126,23 @@ class FaceCoefficients:
 
 
 def face_coefficients(
-    bearing: Bearing,
-    position: RotorPosition,
-    fluid: Fluid,
-    grid: Grid,
+    problem: FilmProblem,
+    state: RotorState,
     speed: float,
-    options: ModelOptions = ModelOptions(),
     rotor_shift: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> FaceCoefficients:
-    """Face coefficients for the rotor at ``position``. ``rotor_shift`` adds (ΔR_θ at θ-faces, at z-faces), m —
-    used to differentiate the coefficients with respect to the rotor surface. Raises ContactError if h ≤ 0."""
+    """Face coefficients for the rotor in ``state`` spinning at ``speed`` ω (rad/s). ``rotor_shift`` adds
+    (ΔR_θ at θ-faces, at z-faces), m — used to differentiate the coefficients with respect to the rotor surface.
+    Raises ContactError if h ≤ 0. The squeeze velocity is not included (see :func:`stencil_residual`)."""
+    grid, fluid, options = problem.grid, problem.fluid, problem.options
     # θ-faces (j+½, i) and z-faces (j, i+½); the surfaces are analytic, so they are evaluated there directly.
-    ro_t, ri_t = grid_surfaces(bearing, position, grid, "theta_face")
-    ro_z, ri_z = grid_surfaces(bearing, position, grid, "z_face")
+    ro_t, ri_t = grid_surfaces(problem, state, "theta_face")
+    ro_z, ri_z = grid_surfaces(problem, state, "z_face")
     if rotor_shift is not None:
         ri_t, ri_z = ri_t + rotor_shift[0], ri_z + rotor_shift[1]
     _check_film(ro_t - ri_t, grid.theta_half, grid.z, "face")
     _check_film(ro_z - ri_z, grid.theta, grid.z_half, "face")
-    surface_speed = speed * bearing.rotor_radius
+    surface_speed = speed * problem.bearing.rotor_radius
     c0, c1, _ = reynolds_coefficients(ro_t, ri_t, fluid.viscosity, surface_speed, options.film)
     _, _, c2 = reynolds_coefficients(ro_z, ri_z, fluid.viscosity, 0.0, options.film)
     return FaceCoefficients(-c1 / grid.dtheta**2, -c2 / grid.dz**2, c0, ri_t)
@@ -192,84 +171,19 @@ def stencil_residual(
     return out
 
 
-@dataclass(frozen=True, eq=False)
-class StencilPattern:
-    """Everything of the operator that depends only on the grid and on which nodes are prescribed.
+def assemble(problem: FilmProblem, state: RotorState, speed: float) -> FilmOperator:
+    """Assemble the Reynolds operator for the rotor in ``state`` spinning at ``speed`` ω (rad/s).
 
-    Index arrays over the unknown rows (C order of the (n_theta, n_z) grid): their node (j, i), their four
-    neighbours, which neighbour couplings stay in the matrix, and the CSC structure with the permutation that
-    puts the COO values (diagonal, then the kept couplings) into CSC order — so assembling a new position only
-    computes values and scatters them, with no sorting.
+    The right-hand side is kept in parts (:meth:`FilmOperator.rhs` adds the state's velocity). Raises
+    :class:`~hydrobearing.errors.ContactError` where the film thickness is ≤ 0 at a node or a face.
     """
-
-    free: np.ndarray  # (n_nodes,) unknown index or −1
-    fixed_pressure: np.ndarray  # (n_theta, n_z) Pa
-    j: np.ndarray
-    i: np.ndarray
-    west: np.ndarray  # (j − 1) mod n_theta of each row
-    neighbours: np.ndarray  # (4 n_rows,) node index of E, W, N, S couplings
-    in_matrix: np.ndarray  # (4 n_rows,) bool: coupling to an unknown
-    order: np.ndarray  # permutation of the COO values into CSC data order
-    indices: np.ndarray
-    indptr: np.ndarray
-
-
-@functools.lru_cache(maxsize=64)
-def stencil_pattern(grid: Grid, grooves: tuple, p_in: float, p_out: float) -> StencilPattern:
-    """The :class:`StencilPattern` for a grid, its grooves and end pressures (memoized: all immutable)."""
-    n_t, n_z = grid.shape
-    fixed = np.zeros((n_t, n_z))
-    fixed[:, 0] = p_in
-    fixed[:, -1] = p_out
-    is_fixed = np.zeros((n_t, n_z), bool)
-    is_fixed[:, [0, -1]] = True
-    if grooves:
-        g_mask, g_value = groove_pressure(grooves, grid.theta, grid.z, grid.length)
-        is_fixed |= g_mask
-        fixed[g_mask] = g_value[g_mask]
-    free = np.full(n_t * n_z, -1, dtype=np.int64)
-    unknown = ~is_fixed.ravel()
-    n_free = int(unknown.sum())
-    free[unknown] = np.arange(n_free)
-
-    idx = np.arange(n_t * n_z).reshape(n_t, n_z)
-    jj, ii = np.meshgrid(np.arange(n_t), np.arange(n_z), indexing="ij")
-    j_r, i_r = jj[~is_fixed], ii[~is_fixed]  # i_r in 1 … n_z − 2 on unknown rows
-    west = (j_r - 1) % n_t
-    nbrs = np.concatenate([idx[(j_r + 1) % n_t, i_r], idx[west, i_r], idx[j_r, i_r + 1], idx[j_r, i_r - 1]])
-    row = np.arange(n_free)
-    rows4 = np.tile(row, 4)
-    col = free[nbrs]
-    in_matrix = col >= 0
-    coo_rows = np.concatenate([row, rows4[in_matrix]])
-    coo_cols = np.concatenate([row, col[in_matrix]])
-    order = np.lexsort((coo_rows, coo_cols))  # CSC: by column, then row
-    indices = coo_rows[order]
-    indptr = np.searchsorted(coo_cols[order], np.arange(n_free + 1))
-    pattern = StencilPattern(free, fixed, j_r, i_r, west, nbrs, in_matrix, order, indices, indptr)
-    for name in pattern.__dataclass_fields__:
-        getattr(pattern, name).setflags(write=False)
-    return pattern
-
-
-def assemble(
-    bearing: Bearing,
-    position: RotorPosition,
-    fluid: Fluid,
-    grid: Grid,
-    speed: float,
-    options: ModelOptions = ModelOptions(),
-) -> FilmOperator:
-    """Assemble the Reynolds operator for the rotor at ``position`` spinning at ``speed`` ω (rad/s).
-
-    Raises :class:`~hydrobearing.errors.ContactError` where the film thickness is ≤ 0 at a node or a face.
-    """
-    r_o, r_i = grid_surfaces(bearing, position, grid, "node")
+    grid = problem.grid
+    r_o, r_i = grid_surfaces(problem, state, "node")
     h = r_o - r_i
     _check_film(h, grid.theta, grid.z, "node")
-    faces = face_coefficients(bearing, position, fluid, grid, speed, options)
+    faces = face_coefficients(problem, state, speed)
     gt, gz, c0, ri_t = faces.g_theta, faces.g_z, faces.c0, faces.rotor
-    pat = stencil_pattern(grid, bearing.grooves, options.p_in, options.p_out)
+    pat = problem.pattern
     j_r, i_r, west = pat.j, pat.i, pat.west
     n_free = j_r.size
 
@@ -280,9 +194,8 @@ def assemble(
     matrix = sp.csc_matrix((values[pat.order], pat.indices, pat.indptr), shape=(n_free, n_free))
     # Couplings to prescribed nodes move to the right-hand side: b -= a_ij p_j.
     out = ~pat.in_matrix
-    rows4 = np.tile(np.arange(n_free), 4)
     rhs_fixed = -np.bincount(
-        rows4[out], weights=couplings[out] * pat.fixed_pressure.ravel()[pat.neighbours[out]], minlength=n_free
+        pat.rows4[out], weights=couplings[out] * pat.fixed_pressure.ravel()[pat.neighbours[out]], minlength=n_free
     )
 
     def face_difference(face_values: np.ndarray) -> np.ndarray:

@@ -1,12 +1,30 @@
-"""Reynolds (Swift–Stieber) cavitation as a linear complementarity problem.
+"""Cavitation: one strategy per model, and the registry that maps the ``[model] cavitation`` string to it.
 
-Find p with p ≥ p_cav, w = A p − b ≥ 0 and (p − p_cav)·w = 0: the discrete obstacle problem whose solution
-has p = p_cav and zero pressure gradient at the film rupture boundary. A is the symmetric M-matrix of
-:mod:`hydrobearing.reynolds.assembly`, for which the primal–dual active-set method (Hintermüller, Ito & Kunisch, SIAM
-J. Optim. 13, 2003; a semismooth Newton method) converges monotonically in a finite number of steps, each
-one sparse factorization of the film (non-cavitated) sub-system. It is exact at convergence: nothing is
-relaxed, so the stated tolerance only absorbs rounding. Projected SOR would need thousands of sweeps in
-Python; scipy has no LCP solver.
+Every model-specific decision lives here; the rest of the package asks the strategy (``problem.cavitation_model``)
+and never tests the model's name:
+
+- :meth:`~CavitationModel.solve` — the pressure on the unknowns from the assembled operator;
+- :meth:`~CavitationModel.warm_start` — what a nearby solution passes on to the next solve;
+- :attr:`~CavitationModel.default_grid` — the grid a case gets when it names none;
+- the linearized problems — :meth:`~CavitationModel.solve` returns the set of unknowns (``active``) that the
+  kept factor solves; the linearized problems of the coefficients and of the Newton step solve on that set and
+  hold the rest at p_cav (zero perturbation);
+- :attr:`~CavitationModel.clips_solution` — whether the physical field is the linear solution clipped at
+  p_cav (the figures then also draw the unclipped solution).
+
+Models:
+
+``"gumbel"`` (:class:`GumbelCavitation`, half-Sommerfeld)
+    One linear solve over the whole film; the field is clipped at p_cav where it is integrated. The linearized
+    problems use every unknown.
+``"reynolds"`` (:class:`ReynoldsCavitation`, Swift–Stieber)
+    Find p with p ≥ p_cav, w = A p − b ≥ 0 and (p − p_cav)·w = 0: the discrete obstacle problem whose solution
+    has p = p_cav and zero pressure gradient at the film rupture boundary. A is the symmetric M-matrix of
+    :mod:`hydrobearing.reynolds.assembly`, for which the primal–dual active-set method (Hintermüller, Ito &
+    Kunisch, SIAM J. Optim. 13, 2003; a semismooth Newton method) converges monotonically in a finite number
+    of steps, each one sparse solve of the film (non-cavitated) sub-system. It is exact at convergence:
+    nothing is relaxed, so the stated tolerance only absorbs rounding. Projected SOR would need thousands of
+    sweeps in Python; scipy has no LCP solver. The linearized problems hold the cavitated set fixed.
 """
 
 from __future__ import annotations
@@ -16,6 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
+
+from .._checks import check_choice
 
 
 def factorize(matrix: sp.spmatrix):
@@ -115,3 +135,136 @@ def solve_complementarity(
         False,
         f"active set not converged after {max_iterations} iterations (residual {residual:.3g})",
     )
+
+
+@dataclass(frozen=True, eq=False)
+class CavitationSolve:
+    """What a strategy's solve returns (arrays over the unknowns of the operator, read-only).
+
+    raw_pressure : (n,) Pa — the linear solution (Gumbel) or the LCP solution (Reynolds)
+    pressure : (n,) Pa — the physical field on the unknowns (Gumbel: clipped at p_cav)
+    active : (n,) bool — unknowns solved by ``factor``; the linearized problems solve on them
+    factor : SuperLU of ``matrix[active][:, active]``
+    iterations, factorizations, solves : work counts; residual, converged, message : outcome
+    """
+
+    raw_pressure: np.ndarray
+    pressure: np.ndarray
+    active: np.ndarray
+    factor: object
+    iterations: int
+    factorizations: int
+    solves: int
+    residual: float
+    converged: bool
+    message: str
+
+
+class CavitationModel:
+    """Interface of a cavitation strategy (stateless; one shared instance per model in :data:`CAVITATION_MODELS`).
+
+    name : the ``[model] cavitation`` string; default_grid : (n_theta, n_z) for a case that names no grid;
+    clips_solution : True when the physical field is the linear solution clipped at p_cav.
+    """
+
+    name: str = ""
+    default_grid: tuple[int, int] = (0, 0)
+    clips_solution: bool = False
+
+    def solve(
+        self,
+        matrix: sp.csc_matrix,
+        rhs: np.ndarray,
+        p_cav: float,
+        *,
+        tolerance: float,
+        max_iterations: int,
+        start: object | None = None,
+    ) -> CavitationSolve:
+        """Pressure on the unknowns of ``matrix`` p = ``rhs`` under this model; ``start`` is what
+        :meth:`warm_start` returned for a nearby solution (None: a cold start)."""
+        raise NotImplementedError
+
+    def warm_start(self, solution: object) -> object | None:
+        """What a solution (anything with ``active``) hands to the next solve nearby; None when nothing helps."""
+        return None
+
+
+def _frozen(solve: CavitationSolve) -> CavitationSolve:
+    for a in (solve.raw_pressure, solve.pressure, solve.active):
+        a.setflags(write=False)
+    return solve
+
+
+class GumbelCavitation(CavitationModel):
+    """Half-Sommerfeld: solve over the whole film, clip at p_cav where integrated (the seed paper's model)."""
+
+    name = "gumbel"
+    #: From the grid study in the README (benchmarks/sample.py): the coarsest grid at which ε, φ and every
+    #: coefficient (each against the largest entry of its matrix) are within 1 % of the grid four times finer in
+    #: each direction, on the paper's three cases.
+    default_grid = (64, 16)
+    clips_solution = True
+
+    def solve(self, matrix, rhs, p_cav, *, tolerance, max_iterations, start=None):
+        lu = factorize(matrix)
+        raw = lu.solve(rhs)
+        return _frozen(
+            CavitationSolve(
+                raw_pressure=raw,
+                pressure=np.maximum(raw, p_cav),
+                active=np.ones(raw.size, bool),
+                factor=lu,
+                iterations=0,
+                factorizations=1,
+                solves=1,
+                residual=0.0,
+                converged=True,
+                message="linear solve (Gumbel cavitation applied to the integrated pressure)",
+            )
+        )
+
+
+class ReynoldsCavitation(CavitationModel):
+    """Swift–Stieber: the linear complementarity problem, solved by the primal–dual active-set method."""
+
+    name = "reynolds"
+    #: As for Gumbel, from the same grid study: the Reynolds rupture line moves by whole nodes between grids,
+    #: so it needs a finer grid than the Gumbel field.
+    default_grid = (128, 32)
+    clips_solution = False
+
+    def solve(self, matrix, rhs, p_cav, *, tolerance, max_iterations, start=None):
+        lcp = solve_complementarity(
+            matrix, rhs, p_cav, tolerance=tolerance, max_iterations=max_iterations, initial_cavitated=start
+        )
+        return _frozen(
+            CavitationSolve(
+                raw_pressure=lcp.pressure,
+                pressure=lcp.pressure,
+                active=lcp.film,
+                factor=lcp.factor,
+                iterations=lcp.iterations,
+                factorizations=lcp.factorizations,
+                solves=lcp.factorizations,
+                residual=lcp.residual,
+                converged=lcp.converged,
+                message=lcp.message,
+            )
+        )
+
+    def warm_start(self, solution):
+        # The cavitated set of a nearby solution: near an equilibrium or a small perturbation it differs by a
+        # few nodes, so the active-set iteration converges in one or two steps instead of three to five.
+        return ~np.asarray(solution.active)
+
+
+#: The registry: ``[model] cavitation`` string → strategy. A new model is one class and one entry here.
+CAVITATION_MODELS: dict[str, CavitationModel] = {m.name: m for m in (GumbelCavitation(), ReynoldsCavitation())}
+#: The seed paper's model, the default of :class:`~hydrobearing.reynolds.options.ModelOptions`.
+DEFAULT_CAVITATION = GumbelCavitation.name
+
+
+def cavitation_model(name: str) -> CavitationModel:
+    """The strategy registered under ``name``; refuses an unknown name with the list of valid ones."""
+    return CAVITATION_MODELS[check_choice("cavitation", name, CAVITATION_MODELS)]

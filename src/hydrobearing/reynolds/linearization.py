@@ -1,7 +1,8 @@
 """The linearized Reynolds equation about a solved pressure field: force sensitivities from the kept factor.
 
-With r(p; q, q̇) = A(q) p − b(q, q̇) = 0 on the unknowns solved at the base state (the film region, with the
-cavitated set held fixed for Reynolds cavitation), the pressure sensitivities solve
+With r(p; q, q̇) = A(q) p − b(q, q̇) = 0 on the unknowns solved at the base state (the solution's ``active``
+set, which the cavitation strategy chooses: every unknown for Gumbel, the film region with the cavitated set
+held fixed for Reynolds), the pressure sensitivities solve
 A ∂p/∂q_k = −∂r/∂q_k and A ∂p/∂q̇_k = ∂b/∂q̇_k. A is the matrix already factorized for the base solution,
 so each sensitivity costs one triangular solve. The operator depends on q only through the rotor surface
 R_θ, so ∂r/∂q_k = Σ (∂r/∂coefficients)(∂coefficients/∂R_θ)(∂R_θ/∂q_k): ∂R_θ/∂q_k is analytic
@@ -62,14 +63,14 @@ def _scaled(
 
 def force_sensitivity(solution: PressureSolution, velocity: bool = True) -> ForceSensitivity:
     """Derivatives of the film force with respect to the rotor-centre position and (optionally) velocity."""
-    bearing, grid, pos = solution.bearing, solution.grid, solution.position
+    problem, state = solution.problem, solution.state
+    bearing, grid, pos = problem.bearing, problem.grid, state
     op = solution.operator
     step = SURFACE_STEP * bearing.clearance
-    args = (bearing, pos, solution.fluid, grid, solution.speed, solution.options)
     shift_t = np.full(grid.shape, step)
     shift_z = np.full((grid.n_theta, grid.n_z - 1), step)
-    plus = face_coefficients(*args, rotor_shift=(shift_t, shift_z))
-    minus = face_coefficients(*args, rotor_shift=(-shift_t, -shift_z))
+    plus = face_coefficients(problem, state, solution.speed, rotor_shift=(shift_t, shift_z))
+    minus = face_coefficients(problem, state, solution.speed, rotor_shift=(-shift_t, -shift_z))
     t_grad = rotor_surface_gradient(
         grid.theta_half[:, None], grid.z[None, :], pos, bearing.rotor_radius, bearing.length
     )

@@ -12,35 +12,33 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry.bearing import Bearing
-from ..geometry.rotor import RotorPosition
+from ..geometry.rotor import RotorState
 from .assembly import FilmOperator, assemble
-from .cavitation import factorize, solve_complementarity
 from .fluid import Fluid
 from .grid import Grid
 from .options import ModelOptions
+from .problem import FilmProblem
 
 
 @dataclass(frozen=True, eq=False)
 class PressureSolution:
     """Pressure field and what produced it.
 
+    problem : the :class:`~hydrobearing.reynolds.problem.FilmProblem`; state : the rotor state (position, tilt,
+    velocity); speed : ω, rad/s
     pressure : (n_theta, n_z) Pa — the physical field (Gumbel: clipped at p_cav; Reynolds: the LCP solution)
     raw_pressure : (n_theta, n_z) Pa — the linear solution before clipping (equal to ``pressure`` for Reynolds)
     film_thickness : (n_theta, n_z) m
     active : (n_free,) bool — unknowns solved by ``factor`` (all of them for Gumbel, the film region for
-        Reynolds); the others sit at p_cav
+        Reynolds); the others sit at p_cav. The linearized problems solve on this set.
     factor : SuperLU of ``operator.matrix[active][:, active]``
     iterations : cavitation iterations (0 for Gumbel); factorizations, solves : work counts
     residual : complementarity residual (0 for Gumbel); converged, message : outcome
     """
 
-    bearing: Bearing
-    position: RotorPosition
-    fluid: Fluid
-    grid: Grid
+    problem: FilmProblem
+    state: RotorState
     speed: float
-    velocity: tuple[float, float]
-    options: ModelOptions
     operator: FilmOperator
     pressure: np.ndarray
     raw_pressure: np.ndarray
@@ -52,6 +50,32 @@ class PressureSolution:
     residual: float
     converged: bool
     message: str
+
+    @property
+    def bearing(self) -> Bearing:
+        return self.problem.bearing
+
+    @property
+    def fluid(self) -> Fluid:
+        return self.problem.fluid
+
+    @property
+    def grid(self) -> Grid:
+        return self.problem.grid
+
+    @property
+    def options(self) -> ModelOptions:
+        return self.problem.options
+
+    @property
+    def position(self) -> RotorState:
+        """The rotor state (the name of the position-and-tilt field before velocity joined it)."""
+        return self.state
+
+    @property
+    def velocity(self) -> tuple[float, float]:
+        """Rotor-centre velocity (ẋ, ẏ), m/s."""
+        return self.state.velocity
 
     @property
     def film_thickness(self) -> np.ndarray:
@@ -74,71 +98,46 @@ class PressureSolution:
 
 
 def solve_pressure(
-    bearing: Bearing,
-    position: RotorPosition,
-    fluid: Fluid,
-    grid: Grid,
+    problem: FilmProblem,
+    state: RotorState,
     speed: float,
-    options: ModelOptions = ModelOptions(),
-    velocity: tuple[float, float] = (0.0, 0.0),
-    initial_cavitated: np.ndarray | None = None,
+    *,
+    start: PressureSolution | None = None,
 ) -> PressureSolution:
-    """Solve the Reynolds equation for the rotor at ``position`` (m), spinning at ``speed`` ω (rad/s), with the
-    centre moving at ``velocity`` (ẋ, ẏ) m/s. ``initial_cavitated`` (Reynolds cavitation only) starts the
-    active-set iteration from a nearby solution's cavitated set, ``~solution.active``.
+    """Solve the Reynolds equation of ``problem`` for the rotor in ``state`` (position m, tilt, velocity m/s),
+    spinning at ``speed`` ω (rad/s). ``start``, a solution of the same problem nearby, warm-starts the cavitation
+    solve (what it passes on is the cavitation strategy's choice).
 
     Raises :class:`~hydrobearing.errors.ContactError` if the rotor touches the stator.
     """
-    op = assemble(bearing, position, fluid, grid, float(speed), options)
-    rhs = op.rhs(velocity)
-    if options.cavitation == "gumbel":
-        lu = factorize(op.matrix)
-        p_free = lu.solve(rhs)
-        raw = op.expand(p_free)
-        unknown = (op.free >= 0).reshape(grid.shape)
-        pressure = np.where(unknown, np.maximum(raw, options.p_cav), raw)
-        active = np.ones(op.n_free, bool)
-        stats = dict(
-            iterations=0,
-            factorizations=1,
-            solves=1,
-            residual=0.0,
-            converged=True,
-            message="linear solve (Gumbel cavitation applied to the integrated pressure)",
-        )
-    else:
-        lcp = solve_complementarity(
-            op.matrix,
-            rhs,
-            options.p_cav,
-            tolerance=options.tolerance,
-            max_iterations=options.max_iterations,
-            initial_cavitated=initial_cavitated,
-        )
-        lu, active = lcp.factor, lcp.film
-        pressure = raw = op.expand(lcp.pressure)
-        stats = dict(
-            iterations=lcp.iterations,
-            factorizations=lcp.factorizations,
-            solves=lcp.factorizations,
-            residual=lcp.residual,
-            converged=lcp.converged,
-            message=lcp.message,
-        )
-    for a in (pressure, raw, active):
+    speed = float(speed)
+    op = assemble(problem, state, speed)
+    model, options = problem.cavitation_model, problem.options
+    warm = None if start is None else model.warm_start(start)
+    result = model.solve(
+        op.matrix,
+        op.rhs(state.velocity),
+        options.p_cav,
+        tolerance=options.tolerance,
+        max_iterations=options.max_iterations,
+        start=warm,
+    )
+    raw, pressure = op.expand(result.raw_pressure), op.expand(result.pressure)
+    for a in (pressure, raw):
         a.setflags(write=False)
     return PressureSolution(
-        bearing=bearing,
-        position=position,
-        fluid=fluid,
-        grid=grid,
-        speed=float(speed),
-        velocity=(float(velocity[0]), float(velocity[1])),
-        options=options,
+        problem=problem,
+        state=state,
+        speed=speed,
         operator=op,
         pressure=pressure,
         raw_pressure=raw,
-        active=active,
-        factor=lu,
-        **stats,
+        active=result.active,
+        factor=result.factor,
+        iterations=result.iterations,
+        factorizations=result.factorizations,
+        solves=result.solves,
+        residual=result.residual,
+        converged=result.converged,
+        message=result.message,
     )

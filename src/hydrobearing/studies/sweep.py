@@ -30,7 +30,8 @@ from ..dynamics.equilibrium import find_equilibrium
 from ..dynamics.stability import GRAVITY, kxx_minus_kxy, lund_stability
 from ..errors import HydrobearingError, InvalidParameterError
 from ..geometry import Bearing, make_profile
-from ..geometry.rotor import RotorPosition
+from ..geometry.rotor import RotorState
+from ..reynolds.cavitation import CAVITATION_MODELS, DEFAULT_CAVITATION
 from ..reynolds.grid import Grid
 from ..reynolds.loads import film_loads
 from ..reynolds.options import COEFFICIENT_METHODS
@@ -131,13 +132,11 @@ def _as_case(case: Case | str | Path | Mapping[str, Any]) -> Case:
 
 
 def _solve_point(
-    case: Case, initial: RotorPosition | None, method: str, amplitude: float
-) -> tuple[dict[str, float], RotorPosition, Any]:
-    """Equilibrium, K, C and stability of one case; returns the row, the position (for a warm start) and the
-    pressure solution."""
-    eq = find_equilibrium(
-        case.bearing, case.fluid, case.grid, case.speed, case.load, case.load_angle, case.options, initial=initial
-    )
+    case: Case, initial: RotorState | None, method: str, amplitude: float
+) -> tuple[dict[str, float], RotorState, Any]:
+    """Equilibrium, K, C and stability of one case; returns the row, the equilibrium state (for a warm start; it
+    carries the case's tilt) and the pressure solution."""
+    eq = find_equilibrium(case.problem, case.speed, case.load, case.load_angle, initial=initial, tilt=case.tilt)
     if not eq.converged:
         raise HydrobearingError(f"equilibrium did not converge: {eq.message}")
     kc = dynamic_coefficients(eq.solution, method, amplitude=amplitude)
@@ -169,14 +168,14 @@ def _solve_point(
         row.update(zip(names, values.ravel().tolist(), strict=True))
     for names, values in ((STIFFNESS_NAMES, k_bar), (DAMPING_NAMES, c_bar)):
         row.update({f"{n}_bar": v for n, v in zip(names, values.ravel().tolist(), strict=True)})
-    return row, RotorPosition(*eq.position, *case.tilt), eq.solution
+    return row, eq.solution.state, eq.solution
 
 
 def _sweep(
     cases: Sequence[Case], method: str | None, amplitude: float, rotor_mass: float | None, name: str
 ) -> tuple[SweepTable, list[Any]]:
     rows, messages, solutions = [], [], []
-    previous: RotorPosition | None = None
+    previous: RotorState | None = None
     for case in cases:
         m = method or case.options.coefficients
         try:
@@ -288,7 +287,7 @@ def paper_case(
     viscosity: float = 0.05449,
     speed: float = 261.8,
     grid: tuple[int, int] | None = None,
-    cavitation: str = "gumbel",
+    cavitation: str = DEFAULT_CAVITATION,
     coefficients: str = "perturbation",
 ) -> Case:
     """A case on the paper's bore (R_o = 0.015 m, F = 90 µm, L = 0.02 m); defaults: the comparison case."""
@@ -313,7 +312,8 @@ def _with_profile(case: Case, **profile: Any) -> Case:
     b = case.bearing
     shape = make_profile(radius=b.stator_radius, clearance=b.clearance, **profile)
     bearing = Bearing(shape, b.length, b.grooves)
-    return dataclasses.replace(case, bearing=bearing, grid=Grid(case.grid.n_theta, case.grid.n_z, b.length))
+    grid = Grid(case.grid.n_theta, case.grid.n_z, b.length)
+    return dataclasses.replace(case, problem=case.problem.on_grid(grid, bearing))
 
 
 def _midplane(solution: Any) -> np.ndarray:
@@ -337,7 +337,7 @@ def paper_studies(
     outdir: str | Path,
     *,
     grid: tuple[int, int] | None = None,
-    cavitation: str = "gumbel",
+    cavitation: str = DEFAULT_CAVITATION,
     method: str = "perturbation",
     figures: bool = True,
 ) -> dict[str, Path]:
@@ -354,7 +354,7 @@ def paper_studies(
     parameter) and a mid-plane pressure table ``<study>_midplane_pressure.csv``; with ``figures`` also the
     PNGs of :mod:`hydrobearing.plots.sweep`. Returns {file name: path} of everything written.
     """
-    check_choice("cavitation", cavitation, ("gumbel", "reynolds"))
+    check_choice("cavitation", cavitation, CAVITATION_MODELS)
     check_choice("method", method, COEFFICIENT_METHODS)
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
