@@ -1,6 +1,10 @@
 """Cost of one sample (equilibrium + K + C) and the grid study behind the default grid.
 
-Run: ``OMP_NUM_THREADS=1 python benchmarks/sample.py [--quick]``. Prints two tables.
+Run: ``OMP_NUM_THREADS=1 python benchmarks/sample.py [--quick] [--units-only]``. Prints three tables.
+
+0. Cost per sample in bare-LU units at each cavitation model's default grid (the unit: one bare SuperLU
+   factorization and solve of the same grid's operator, timed in alternation with the sample), with the work
+   counts (Newton iterations, pressure solves, factorizations, triangular solves).
 
 1. Cost per sample on the paper's elliptical case (R_o = 0.015 m, F = 90 µm, L = 0.02 m, W = 100 N,
    μ = 0.05449 Pa·s, ω = 261.8 rad/s, m = 0.4) from a cold start, for several grids, both cavitation models
@@ -22,9 +26,12 @@ import time
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np
+from scipy.sparse.linalg import splu
 
 from hydrobearing.dynamics.coefficients import dynamic_coefficients
 from hydrobearing.dynamics.equilibrium import find_equilibrium
+from hydrobearing.reynolds.assembly import assemble
+from hydrobearing.reynolds.cavitation import CAVITATION_MODELS
 from hydrobearing.studies.sweep import ELLIPTICAL_OPERATION, WORN_OPERATION, paper_case
 
 REPEATS = 5
@@ -74,6 +81,56 @@ def cost_table(grids):
                     f"{grid[0]:>4}x{grid[1]:<3} {cavitation:>10} {method:>14} {wall * 1e3:8.1f} {cpu * 1e3:8.1f}"
                     f" {it:6d} {ps:8d} {fa:7d}"
                 )
+
+
+#: Rounds of the units table: each round times one sample and one bare factorization back to back, so both
+#: see the same load on a shared machine; the best of each is kept.
+UNIT_ROUNDS = 15
+
+
+def _bare_lu(case, state):
+    """One bare SuperLU factorization (and solve) of the case's operator at ``state``: the unit of cost."""
+    op = assemble(case.problem, state, case.speed)
+    matrix, rhs = op.matrix, op.rhs()
+
+    def work():
+        return splu(matrix, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True}).solve(rhs)
+
+    return work
+
+
+def units_table():
+    """Cost of one cold-start sample (equilibrium + K + C, perturbation) in bare-LU units, at each model's default
+    grid: CPU time of the sample over the CPU time of one bare SuperLU factorization of the same grid's operator
+    (the 5-point periodic operator at the equilibrium), both timed in alternation in this process."""
+    print()
+    print("Cost per sample in bare-LU units (1 unit = one SuperLU factorization + solve of the same grid's operator)")
+    print("paper's elliptical case m = 0.4, cold start, perturbation K and C, default grid of each model, one core")
+    print(
+        f"{'cavitation':>10} {'grid':>8} {'sample ms':>9} {'bare LU ms':>10} {'units':>6} {'newton':>6} {'p.solves':>8}"
+        f" {'factor.':>7} {'lin.solves':>10}"
+    )
+    for name, model in CAVITATION_MODELS.items():
+        case = _case("elliptical m=0.4", model.default_grid, name)
+        eq = find_equilibrium(case.problem, case.speed, case.load)
+        bare = _bare_lu(case, eq.solution.state)
+        samples, floors = [], []
+        for _ in range(UNIT_ROUNDS):
+            c0 = time.process_time()
+            eq = find_equilibrium(case.problem, case.speed, case.load)
+            kc = dynamic_coefficients(eq.solution, "perturbation")
+            c1 = time.process_time()
+            bare()
+            c2 = time.process_time()
+            samples.append(c1 - c0)
+            floors.append(c2 - c1)
+        sample_s, floor_s = min(samples), min(floors)
+        n_theta, n_z = model.default_grid
+        print(
+            f"{name:>10} {n_theta:>4}x{n_z:<3} {sample_s * 1e3:9.1f} {floor_s * 1e3:10.2f} {sample_s / floor_s:6.2f}"
+            f" {eq.iterations:6d} {eq.pressure_solves + kc.pressure_solves:8d}"
+            f" {eq.factorizations + kc.factorizations:7d} {eq.linear_solves + kc.linear_solves:10d}"
+        )
 
 
 def _quantities(case):
@@ -131,7 +188,12 @@ def main():
     parser.add_argument("--quick", action="store_true", help="two cost grids, three study grids")
     parser.add_argument("--skip-study", action="store_true")
     parser.add_argument("--skip-cost", action="store_true")
+    parser.add_argument("--units-only", action="store_true", help="only the bare-LU units table")
     args = parser.parse_args()
+    print("load average (1, 5, 15 min) {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()), f"on {os.cpu_count()} CPUs")
+    units_table()
+    if args.units_only:
+        return
     if not args.skip_cost:
         cost_table(COST_GRIDS[1:3] if args.quick else COST_GRIDS)
     if not args.skip_study:

@@ -5,7 +5,7 @@ Run: ``python benchmarks/solver.py [--quick]``. Prints two tables.
 1. Time and peak memory of one :func:`hydrobearing.reynolds.pressure.solve_pressure` (assembly + factorization +
    solve, Gumbel cavitation) at grids 32 × 8 … 512 × 128 (θ × z), beside a bare
    ``scipy.sparse.linalg.splu`` factor-and-solve of the same matrix with the same ordering and options as
-   :func:`hydrobearing.reynolds.cavitation.factorize` (the floor: what any solver of this discretization must pay).
+   :func:`hydrobearing.reynolds.factor.factorize` (the floor: what any solver of this discretization must pay).
    Times are the best of several interleaved repeats (wall clock, ``time.perf_counter``). Peak memory is
    ``tracemalloc``'s peak in a separate, untimed run: it sees the numpy arrays (assembly, right-hand sides,
    fields) but not SuperLU's own C allocations, so the size of the L and U factors (values and row indices)
@@ -33,14 +33,14 @@ from scipy.sparse.linalg import splu
 
 import hydrobearing
 from hydrobearing.case import load_case, solve_case
-from hydrobearing.reynolds import cavitation
+from hydrobearing.reynolds import factor
 from hydrobearing.reynolds.assembly import assemble
 from hydrobearing.reynolds.grid import Grid
 from hydrobearing.reynolds.loads import film_force
 from hydrobearing.reynolds.pressure import solve_pressure
 from hydrobearing.reynolds.problem import FilmProblem
 
-#: The ordering and options of :func:`hydrobearing.reynolds.cavitation.factorize`, repeated for the bare floor (checked
+#: The ordering and options of :func:`hydrobearing.reynolds.factor.factorize`, repeated for the bare floor (checked
 #: against its source at start-up so that the floor cannot silently drift from what the solver does).
 PERMC_SPEC = "MMD_AT_PLUS_A"
 SPLU_OPTIONS = {"SymmetricMode": True}
@@ -55,10 +55,10 @@ EXAMPLE = Path(hydrobearing.__file__).parent / "examples" / "elliptical-m0.4.tom
 
 
 def _check_floor_matches_factorize() -> None:
-    source = inspect.getsource(cavitation.factorize)
+    source = inspect.getsource(factor.factorize)
     if f'permc_spec="{PERMC_SPEC}"' not in source or "SymmetricMode" not in source:
         raise SystemExit(
-            "benchmarks/solver.py: the floor's splu arguments no longer match cavitation.factorize; update "
+            "benchmarks/solver.py: the floor's splu arguments no longer match factor.factorize; update "
             f"PERMC_SPEC / SPLU_OPTIONS:\n{source}"
         )
 

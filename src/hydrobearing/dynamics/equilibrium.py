@@ -251,6 +251,7 @@ def find_equilibrium(
     floor = MIN_FILM_FRACTION * c
     counts = {"pressure": 0, "factorizations": 0, "linear": 0}
     start_message = ""
+    start_solution: PressureSolution | None = None
     if initial is not None:
         q = initial.with_velocity(0.0, 0.0)
     else:
@@ -281,6 +282,7 @@ def find_equilibrium(
                 }
                 if coarse.converged and _film_at(problem, q.at(*coarse.position)) > floor:
                     q = q.at(*coarse.position)
+                    start_solution = coarse.solution  # its cavitated set starts the first fine solve
                     grid = coarse_problem_.grid
                     start_message = f" (started from a {grid.n_theta}x{grid.n_z} grid)"
 
@@ -291,7 +293,7 @@ def find_equilibrium(
         counts["linear"] += s.solves
         return s
 
-    sol = solve(q, None)
+    sol = solve(q, start_solution)
     residual_vec = film_force(sol) + load_vec
     residual = float(np.linalg.norm(residual_vec) / w)
     history = [residual]

@@ -33,18 +33,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu
 
 from .._checks import check_choice
-
-
-def factorize(matrix: sp.spmatrix):
-    """Sparse LU of a film matrix.
-
-    The operator is symmetric with a dominant diagonal, so SuperLU's symmetric mode (diagonal pivots, an
-    ordering of A + Aᵀ) applies: measured at 96×24 it fills 3× less than COLAMD and factorizes 30 % faster.
-    """
-    return splu(sp.csc_matrix(matrix), permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+from .factor import FilmFactor, factor_film
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,9 +44,10 @@ class ComplementaritySolution:
 
     pressure: np.ndarray  # (n,) Pa
     film: np.ndarray  # (n,) bool, True where p > p_cav (the unknowns of the final factor)
-    factor: object  # SuperLU of the film sub-system matrix[film][:, film]
+    factor: FilmFactor  # solves the film sub-system matrix[film][:, film]
     iterations: int
     factorizations: int
+    solves: int  # triangular solve columns, including those that built bordered factors
     residual: float
     converged: bool
     message: str
@@ -75,50 +67,56 @@ def solve_complementarity(
     ``initial_cavitated`` is a starting cavitated set (n,) bool — e.g. that of a nearby solution; by default
     the set where the unconstrained solution (one extra factorization) is below ``lower``. ``residual`` is
     max(violation of p ≥ lower, violation of w ≥ 0) scaled by max|p − lower| and max|b|.
+
+    Each iteration solves the film system for q = p − lower (A_FF q_F = b_F − lower (A 1)_F, q = 0 on the
+    cavitated set). After the first, successive sets differ by a few nodes, and the factorization of an
+    earlier set is reused exactly through a bordered system (:mod:`hydrobearing.reynolds.factor`).
     """
     n = matrix.shape[0]
-    factorizations = 0
-    matrix = sp.csc_matrix(matrix)
+    csr = sp.csr_matrix(matrix)
+    shifted = rhs - lower * (csr @ np.ones(n))
+    factorizations = solves = 0
+    factor = None
     if initial_cavitated is None:
-        lu = factorize(matrix)
+        factor = factor_film(matrix, np.ones(n, bool))
         factorizations += 1
-        p = lu.solve(rhs)
-        cavitated = p < lower
+        q = factor.solve(shifted)
+        solves += 1
+        cavitated = q < 0.0
         if not cavitated.any():
-            return ComplementaritySolution(p, np.ones(n, bool), lu, 0, factorizations, 0.0, True, "no cavitation")
-        p_scale = max(float(np.max(np.abs(p - lower))), 1e-300)
+            return ComplementaritySolution(
+                q + lower, np.ones(n, bool), factor, 0, factorizations, solves, 0.0, True, "no cavitation"
+            )
+        p_scale = max(float(np.max(np.abs(q))), 1e-300)
     else:
         cavitated = np.asarray(initial_cavitated, bool).copy()
         p_scale = None
     w_scale = max(float(np.max(np.abs(rhs))), 1e-300)
 
-    csr = matrix.tocsr()
-    lu = None
     residual = np.inf
     for iteration in range(1, max_iterations + 1):
         film = ~cavitated
-        idx = np.flatnonzero(film)
-        sub = csr[idx][:, idx]
-        b = rhs[idx] - csr[idx][:, np.flatnonzero(cavitated)] @ np.full(int(cavitated.sum()), lower)
-        lu = factorize(sub)
-        factorizations += 1
-        p = np.full(n, lower)
-        p[idx] = lu.solve(b)
+        factor = factor_film(csr, film, previous=factor)
+        factorizations += factor.factorizations
+        solves += factor.solves + 1
+        q = factor.solve(shifted)
+        p = q + lower
         w = csr @ p - rhs
         if p_scale is None:
-            p_scale = max(float(np.max(np.abs(p - lower))), 1e-300)
-        violation_p = np.maximum(0.0, lower - p[film]).max(initial=0.0) / p_scale
+            p_scale = max(float(np.max(np.abs(q))), 1e-300)
+        violation_p = np.maximum(0.0, -q[film]).max(initial=0.0) / p_scale
         violation_w = np.maximum(0.0, -w[cavitated]).max(initial=0.0) / w_scale
         residual = max(violation_p, violation_w)
-        new_cavitated = (cavitated & (w > tolerance * w_scale)) | (film & (p < lower - tolerance * p_scale))
+        new_cavitated = (cavitated & (w > tolerance * w_scale)) | (film & (q < -tolerance * p_scale))
         if np.array_equal(new_cavitated, cavitated):
             return ComplementaritySolution(
                 # A stable active set satisfies both inequalities to within the tolerance by construction.
                 p,
                 film,
-                lu,
+                factor,
                 iteration,
                 factorizations,
+                solves,
                 residual,
                 bool(residual <= tolerance),
                 f"active set converged in {iteration} iterations",
@@ -128,9 +126,10 @@ def solve_complementarity(
     return ComplementaritySolution(
         p,
         film,
-        lu,
+        factor,
         max_iterations,
         factorizations,
+        solves,
         residual,
         False,
         f"active set not converged after {max_iterations} iterations (residual {residual:.3g})",
@@ -144,8 +143,9 @@ class CavitationSolve:
     raw_pressure : (n,) Pa — the linear solution (Gumbel) or the LCP solution (Reynolds)
     pressure : (n,) Pa — the physical field on the unknowns (Gumbel: clipped at p_cav)
     active : (n,) bool — unknowns solved by ``factor``; the linearized problems solve on them
-    factor : SuperLU of ``matrix[active][:, active]``
-    iterations, factorizations, solves : work counts; residual, converged, message : outcome
+    factor : :class:`~hydrobearing.reynolds.factor.FilmFactor` solving ``matrix[active][:, active]``
+    iterations, factorizations : work counts; solves : triangular solve columns; residual, converged, message :
+    outcome
     """
 
     raw_pressure: np.ndarray
@@ -185,8 +185,9 @@ class CavitationModel:
         :meth:`warm_start` returned for a nearby solution (None: a cold start)."""
         raise NotImplementedError
 
-    def warm_start(self, solution: object) -> object | None:
-        """What a solution (anything with ``active``) hands to the next solve nearby; None when nothing helps."""
+    def warm_start(self, solution: object, problem: object) -> object | None:
+        """What ``solution`` (a :class:`~hydrobearing.reynolds.pressure.PressureSolution`, possibly on another
+        grid of the same bearing) hands to the next solve of ``problem`` nearby; None when nothing helps."""
         return None
 
 
@@ -207,14 +208,14 @@ class GumbelCavitation(CavitationModel):
     clips_solution = True
 
     def solve(self, matrix, rhs, p_cav, *, tolerance, max_iterations, start=None):
-        lu = factorize(matrix)
-        raw = lu.solve(rhs)
+        factor = factor_film(matrix, np.ones(matrix.shape[0], bool))
+        raw = factor.solve(rhs)
         return _frozen(
             CavitationSolve(
                 raw_pressure=raw,
                 pressure=np.maximum(raw, p_cav),
                 active=np.ones(raw.size, bool),
-                factor=lu,
+                factor=factor,
                 iterations=0,
                 factorizations=1,
                 solves=1,
@@ -246,17 +247,29 @@ class ReynoldsCavitation(CavitationModel):
                 factor=lcp.factor,
                 iterations=lcp.iterations,
                 factorizations=lcp.factorizations,
-                solves=lcp.factorizations,
+                solves=lcp.solves,
                 residual=lcp.residual,
                 converged=lcp.converged,
                 message=lcp.message,
             )
         )
 
-    def warm_start(self, solution):
+    def warm_start(self, solution, problem):
         # The cavitated set of a nearby solution: near an equilibrium or a small perturbation it differs by a
-        # few nodes, so the active-set iteration converges in one or two steps instead of three to five.
-        return ~np.asarray(solution.active)
+        # few nodes, so the active-set iteration converges in one or two steps instead of three to five, and
+        # those steps reuse the first factorization (a bordered solve).
+        old = solution.problem
+        if old.grid == problem.grid and old.pattern.n_free == problem.pattern.n_free:
+            return ~np.asarray(solution.active)
+        # Another grid (the nested-iteration start): the nearest node's state, which misses the rupture line by
+        # at most a coarse cell — the active-set iteration moves it from there.
+        cavitated = np.zeros(old.grid.size, bool)
+        cavitated[old.pattern.free >= 0] = ~np.asarray(solution.active)
+        cavitated = cavitated.reshape(old.grid.shape)
+        grid = problem.grid
+        j = np.rint(grid.theta / old.grid.dtheta).astype(int) % old.grid.n_theta
+        i = np.clip(np.rint(grid.z / old.grid.dz).astype(int), 0, old.grid.n_z - 1)
+        return cavitated[j][:, i].ravel()[problem.pattern.free >= 0]
 
 
 #: The registry: ``[model] cavitation`` string → strategy. A new model is one class and one entry here.

@@ -31,8 +31,9 @@ class PressureSolution:
     film_thickness : (n_theta, n_z) m
     active : (n_free,) bool — unknowns solved by ``factor`` (all of them for Gumbel, the film region for
         Reynolds); the others sit at p_cav. The linearized problems solve on this set.
-    factor : SuperLU of ``operator.matrix[active][:, active]``
-    iterations : cavitation iterations (0 for Gumbel); factorizations, solves : work counts
+    factor : :class:`~hydrobearing.reynolds.factor.FilmFactor` solving ``operator.matrix[active][:, active]``
+    iterations : cavitation iterations (0 for Gumbel); factorizations : sparse factorizations; solves :
+        triangular solve columns
     residual : complementarity residual (0 for Gumbel); converged, message : outcome
     """
 
@@ -92,9 +93,7 @@ class PressureSolution:
     def solve_linear(self, rhs_free: np.ndarray) -> np.ndarray:
         """Solve the final system for a new right-hand side over all unknowns; returns a (n_free,) vector that is
         zero outside ``active``. One triangular solve, no factorization."""
-        out = np.zeros(self.operator.n_free)
-        out[self.active] = self.factor.solve(np.asarray(rhs_free)[self.active])
-        return out
+        return self.factor.solve(rhs_free)
 
 
 def solve_pressure(
@@ -113,7 +112,7 @@ def solve_pressure(
     speed = float(speed)
     op = assemble(problem, state, speed)
     model, options = problem.cavitation_model, problem.options
-    warm = None if start is None else model.warm_start(start)
+    warm = None if start is None else model.warm_start(start, problem)
     result = model.solve(
         op.matrix,
         op.rhs(state.velocity),
