@@ -5,7 +5,7 @@ Run: ``python benchmarks/solver.py [--quick]``. Prints two tables.
 1. Time and peak memory of one :func:`hydrobearing.reynolds.pressure.solve_pressure` (assembly + factorization +
    solve, Gumbel cavitation) at grids 32 × 8 … 512 × 128 (θ × z), beside a bare
    ``scipy.sparse.linalg.splu`` factor-and-solve of the same matrix with the same ordering and options as
-   :func:`hydrobearing.reynolds.cavitation.factorize` (the floor: what any solver of this discretization must pay).
+   :func:`hydrobearing.reynolds.factor.factorize` (the floor: what any solver of this discretization must pay).
    Times are the best of several interleaved repeats (wall clock, ``time.perf_counter``). Peak memory is
    ``tracemalloc``'s peak in a separate, untimed run: it sees the numpy arrays (assembly, right-hand sides,
    fields) but not SuperLU's own C allocations, so the size of the L and U factors (values and row indices)
@@ -33,13 +33,14 @@ from scipy.sparse.linalg import splu
 
 import hydrobearing
 from hydrobearing.case import load_case, solve_case
-from hydrobearing.reynolds import cavitation
+from hydrobearing.reynolds import factor
 from hydrobearing.reynolds.assembly import assemble
 from hydrobearing.reynolds.grid import Grid
 from hydrobearing.reynolds.loads import film_force
 from hydrobearing.reynolds.pressure import solve_pressure
+from hydrobearing.reynolds.problem import FilmProblem
 
-#: The ordering and options of :func:`hydrobearing.reynolds.cavitation.factorize`, repeated for the bare floor (checked
+#: The ordering and options of :func:`hydrobearing.reynolds.factor.factorize`, repeated for the bare floor (checked
 #: against its source at start-up so that the floor cannot silently drift from what the solver does).
 PERMC_SPEC = "MMD_AT_PLUS_A"
 SPLU_OPTIONS = {"SymmetricMode": True}
@@ -54,10 +55,10 @@ EXAMPLE = Path(hydrobearing.__file__).parent / "examples" / "elliptical-m0.4.tom
 
 
 def _check_floor_matches_factorize() -> None:
-    source = inspect.getsource(cavitation.factorize)
+    source = inspect.getsource(factor.factorize)
     if f'permc_spec="{PERMC_SPEC}"' not in source or "SymmetricMode" not in source:
         raise SystemExit(
-            "benchmarks/solver.py: the floor's splu arguments no longer match cavitation.factorize; update "
+            "benchmarks/solver.py: the floor's splu arguments no longer match factor.factorize; update "
             f"PERMC_SPEC / SPLU_OPTIONS:\n{source}"
         )
 
@@ -104,14 +105,15 @@ def timing_table(min_total: float) -> None:
     ratios = {}
     for n_theta, n_z in TIMING_GRIDS:
         grid = Grid(n_theta, n_z, bearing.length)
-        op = assemble(bearing, position, fluid, grid, speed, options)
+        problem = FilmProblem(bearing, fluid, grid, options)  # built once per case, as the case does
+        op = assemble(problem, position, speed)
         matrix, rhs = op.matrix, op.rhs()
 
-        def full(grid=grid):
-            return solve_pressure(bearing, position, fluid, grid, speed, options)
+        def full(problem=problem):
+            return solve_pressure(problem, position, speed)
 
-        def assembly(grid=grid):
-            return assemble(bearing, position, fluid, grid, speed, options)
+        def assembly(problem=problem):
+            return assemble(problem, position, speed)
 
         def bare(matrix=matrix, rhs=rhs):
             return splu(matrix, permc_spec=PERMC_SPEC, options=SPLU_OPTIONS).solve(rhs)
@@ -147,7 +149,9 @@ def convergence_table(grids: list[tuple[int, int]]) -> None:
     print(header)
     print("-" * len(header))
     forces = [
-        film_force(solve_pressure(bearing, position, fluid, Grid(n_t, n_z, bearing.length), speed, options))
+        film_force(
+            solve_pressure(FilmProblem(bearing, fluid, Grid(n_t, n_z, bearing.length), options), position, speed)
+        )
         for n_t, n_z in grids
     ]
     finest = forces[-1]

@@ -1,12 +1,30 @@
-"""Reynolds (Swift–Stieber) cavitation as a linear complementarity problem.
+"""Cavitation: one strategy per model, and the registry that maps the ``[model] cavitation`` string to it.
 
-Find p with p ≥ p_cav, w = A p − b ≥ 0 and (p − p_cav)·w = 0: the discrete obstacle problem whose solution
-has p = p_cav and zero pressure gradient at the film rupture boundary. A is the symmetric M-matrix of
-:mod:`hydrobearing.reynolds.assembly`, for which the primal–dual active-set method (Hintermüller, Ito & Kunisch, SIAM
-J. Optim. 13, 2003; a semismooth Newton method) converges monotonically in a finite number of steps, each
-one sparse factorization of the film (non-cavitated) sub-system. It is exact at convergence: nothing is
-relaxed, so the stated tolerance only absorbs rounding. Projected SOR would need thousands of sweeps in
-Python; scipy has no LCP solver.
+Every model-specific decision lives here; the rest of the package asks the strategy (``problem.cavitation_model``)
+and never tests the model's name:
+
+- :meth:`~CavitationModel.solve` — the pressure on the unknowns from the assembled operator;
+- :meth:`~CavitationModel.warm_start` — what a nearby solution passes on to the next solve;
+- :attr:`~CavitationModel.default_grid` — the grid a case gets when it names none;
+- the linearized problems — :meth:`~CavitationModel.solve` returns the set of unknowns (``active``) that the
+  kept factor solves; the linearized problems of the coefficients and of the Newton step solve on that set and
+  hold the rest at p_cav (zero perturbation);
+- :attr:`~CavitationModel.clips_solution` — whether the physical field is the linear solution clipped at
+  p_cav (the figures then also draw the unclipped solution).
+
+Models:
+
+``"gumbel"`` (:class:`GumbelCavitation`, half-Sommerfeld)
+    One linear solve over the whole film; the field is clipped at p_cav where it is integrated. The linearized
+    problems use every unknown.
+``"reynolds"`` (:class:`ReynoldsCavitation`, Swift–Stieber)
+    Find p with p ≥ p_cav, w = A p − b ≥ 0 and (p − p_cav)·w = 0: the discrete obstacle problem whose solution
+    has p = p_cav and zero pressure gradient at the film rupture boundary. A is the symmetric M-matrix of
+    :mod:`hydrobearing.reynolds.assembly`, for which the primal–dual active-set method (Hintermüller, Ito &
+    Kunisch, SIAM J. Optim. 13, 2003; a semismooth Newton method) converges monotonically in a finite number
+    of steps, each one sparse solve of the film (non-cavitated) sub-system. It is exact at convergence:
+    nothing is relaxed, so the stated tolerance only absorbs rounding. Projected SOR would need thousands of
+    sweeps in Python; scipy has no LCP solver. The linearized problems hold the cavitated set fixed.
 """
 
 from __future__ import annotations
@@ -15,16 +33,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu
 
-
-def factorize(matrix: sp.spmatrix):
-    """Sparse LU of a film matrix.
-
-    The operator is symmetric with a dominant diagonal, so SuperLU's symmetric mode (diagonal pivots, an
-    ordering of A + Aᵀ) applies: measured at 96×24 it fills 3× less than COLAMD and factorizes 30 % faster.
-    """
-    return splu(sp.csc_matrix(matrix), permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+from .._checks import check_choice
+from .factor import FilmFactor, factor_film
 
 
 @dataclass(frozen=True, eq=False)
@@ -33,9 +44,10 @@ class ComplementaritySolution:
 
     pressure: np.ndarray  # (n,) Pa
     film: np.ndarray  # (n,) bool, True where p > p_cav (the unknowns of the final factor)
-    factor: object  # SuperLU of the film sub-system matrix[film][:, film]
+    factor: FilmFactor  # solves the film sub-system matrix[film][:, film]
     iterations: int
     factorizations: int
+    solves: int  # triangular solve columns, including those that built bordered factors
     residual: float
     converged: bool
     message: str
@@ -55,50 +67,56 @@ def solve_complementarity(
     ``initial_cavitated`` is a starting cavitated set (n,) bool — e.g. that of a nearby solution; by default
     the set where the unconstrained solution (one extra factorization) is below ``lower``. ``residual`` is
     max(violation of p ≥ lower, violation of w ≥ 0) scaled by max|p − lower| and max|b|.
+
+    Each iteration solves the film system for q = p − lower (A_FF q_F = b_F − lower (A 1)_F, q = 0 on the
+    cavitated set). After the first, successive sets differ by a few nodes, and the factorization of an
+    earlier set is reused exactly through a bordered system (:mod:`hydrobearing.reynolds.factor`).
     """
     n = matrix.shape[0]
-    factorizations = 0
-    matrix = sp.csc_matrix(matrix)
+    csr = sp.csr_matrix(matrix)
+    shifted = rhs - lower * (csr @ np.ones(n))
+    factorizations = solves = 0
+    factor = None
     if initial_cavitated is None:
-        lu = factorize(matrix)
+        factor = factor_film(matrix, np.ones(n, bool))
         factorizations += 1
-        p = lu.solve(rhs)
-        cavitated = p < lower
+        q = factor.solve(shifted)
+        solves += 1
+        cavitated = q < 0.0
         if not cavitated.any():
-            return ComplementaritySolution(p, np.ones(n, bool), lu, 0, factorizations, 0.0, True, "no cavitation")
-        p_scale = max(float(np.max(np.abs(p - lower))), 1e-300)
+            return ComplementaritySolution(
+                q + lower, np.ones(n, bool), factor, 0, factorizations, solves, 0.0, True, "no cavitation"
+            )
+        p_scale = max(float(np.max(np.abs(q))), 1e-300)
     else:
         cavitated = np.asarray(initial_cavitated, bool).copy()
         p_scale = None
     w_scale = max(float(np.max(np.abs(rhs))), 1e-300)
 
-    csr = matrix.tocsr()
-    lu = None
     residual = np.inf
     for iteration in range(1, max_iterations + 1):
         film = ~cavitated
-        idx = np.flatnonzero(film)
-        sub = csr[idx][:, idx]
-        b = rhs[idx] - csr[idx][:, np.flatnonzero(cavitated)] @ np.full(int(cavitated.sum()), lower)
-        lu = factorize(sub)
-        factorizations += 1
-        p = np.full(n, lower)
-        p[idx] = lu.solve(b)
+        factor = factor_film(csr, film, previous=factor)
+        factorizations += factor.factorizations
+        solves += factor.solves + 1
+        q = factor.solve(shifted)
+        p = q + lower
         w = csr @ p - rhs
         if p_scale is None:
-            p_scale = max(float(np.max(np.abs(p - lower))), 1e-300)
-        violation_p = np.maximum(0.0, lower - p[film]).max(initial=0.0) / p_scale
+            p_scale = max(float(np.max(np.abs(q))), 1e-300)
+        violation_p = np.maximum(0.0, -q[film]).max(initial=0.0) / p_scale
         violation_w = np.maximum(0.0, -w[cavitated]).max(initial=0.0) / w_scale
         residual = max(violation_p, violation_w)
-        new_cavitated = (cavitated & (w > tolerance * w_scale)) | (film & (p < lower - tolerance * p_scale))
+        new_cavitated = (cavitated & (w > tolerance * w_scale)) | (film & (q < -tolerance * p_scale))
         if np.array_equal(new_cavitated, cavitated):
             return ComplementaritySolution(
                 # A stable active set satisfies both inequalities to within the tolerance by construction.
                 p,
                 film,
-                lu,
+                factor,
                 iteration,
                 factorizations,
+                solves,
                 residual,
                 bool(residual <= tolerance),
                 f"active set converged in {iteration} iterations",
@@ -108,10 +126,158 @@ def solve_complementarity(
     return ComplementaritySolution(
         p,
         film,
-        lu,
+        factor,
         max_iterations,
         factorizations,
+        solves,
         residual,
         False,
         f"active set not converged after {max_iterations} iterations (residual {residual:.3g})",
     )
+
+
+@dataclass(frozen=True, eq=False)
+class CavitationSolve:
+    """What a strategy's solve returns (arrays over the unknowns of the operator, read-only).
+
+    raw_pressure : (n,) Pa — the linear solution (Gumbel) or the LCP solution (Reynolds)
+    pressure : (n,) Pa — the physical field on the unknowns (Gumbel: clipped at p_cav)
+    active : (n,) bool — unknowns solved by ``factor``; the linearized problems solve on them
+    factor : :class:`~hydrobearing.reynolds.factor.FilmFactor` solving ``matrix[active][:, active]``
+    iterations, factorizations : work counts; solves : triangular solve columns; residual, converged, message :
+    outcome
+    """
+
+    raw_pressure: np.ndarray
+    pressure: np.ndarray
+    active: np.ndarray
+    factor: object
+    iterations: int
+    factorizations: int
+    solves: int
+    residual: float
+    converged: bool
+    message: str
+
+
+class CavitationModel:
+    """Interface of a cavitation strategy (stateless; one shared instance per model in :data:`CAVITATION_MODELS`).
+
+    name : the ``[model] cavitation`` string; default_grid : (n_theta, n_z) for a case that names no grid;
+    clips_solution : True when the physical field is the linear solution clipped at p_cav.
+    """
+
+    name: str = ""
+    default_grid: tuple[int, int] = (0, 0)
+    clips_solution: bool = False
+
+    def solve(
+        self,
+        matrix: sp.csc_matrix,
+        rhs: np.ndarray,
+        p_cav: float,
+        *,
+        tolerance: float,
+        max_iterations: int,
+        start: object | None = None,
+    ) -> CavitationSolve:
+        """Pressure on the unknowns of ``matrix`` p = ``rhs`` under this model; ``start`` is what
+        :meth:`warm_start` returned for a nearby solution (None: a cold start)."""
+        raise NotImplementedError
+
+    def warm_start(self, solution: object, problem: object) -> object | None:
+        """What ``solution`` (a :class:`~hydrobearing.reynolds.pressure.PressureSolution`, possibly on another
+        grid of the same bearing) hands to the next solve of ``problem`` nearby; None when nothing helps."""
+        return None
+
+
+def _frozen(solve: CavitationSolve) -> CavitationSolve:
+    for a in (solve.raw_pressure, solve.pressure, solve.active):
+        a.setflags(write=False)
+    return solve
+
+
+class GumbelCavitation(CavitationModel):
+    """Half-Sommerfeld: solve over the whole film, clip at p_cav where integrated (the seed paper's model)."""
+
+    name = "gumbel"
+    #: From the grid study in the README (benchmarks/sample.py): the coarsest grid at which ε, φ and every
+    #: coefficient (each against the largest entry of its matrix) are within 1 % of the grid four times finer in
+    #: each direction, on the paper's three cases.
+    default_grid = (64, 16)
+    clips_solution = True
+
+    def solve(self, matrix, rhs, p_cav, *, tolerance, max_iterations, start=None):
+        factor = factor_film(matrix, np.ones(matrix.shape[0], bool))
+        raw = factor.solve(rhs)
+        return _frozen(
+            CavitationSolve(
+                raw_pressure=raw,
+                pressure=np.maximum(raw, p_cav),
+                active=np.ones(raw.size, bool),
+                factor=factor,
+                iterations=0,
+                factorizations=1,
+                solves=1,
+                residual=0.0,
+                converged=True,
+                message="linear solve (Gumbel cavitation applied to the integrated pressure)",
+            )
+        )
+
+
+class ReynoldsCavitation(CavitationModel):
+    """Swift–Stieber: the linear complementarity problem, solved by the primal–dual active-set method."""
+
+    name = "reynolds"
+    #: As for Gumbel, from the same grid study: the Reynolds rupture line moves by whole nodes between grids,
+    #: so it needs a finer grid than the Gumbel field.
+    default_grid = (128, 32)
+    clips_solution = False
+
+    def solve(self, matrix, rhs, p_cav, *, tolerance, max_iterations, start=None):
+        lcp = solve_complementarity(
+            matrix, rhs, p_cav, tolerance=tolerance, max_iterations=max_iterations, initial_cavitated=start
+        )
+        return _frozen(
+            CavitationSolve(
+                raw_pressure=lcp.pressure,
+                pressure=lcp.pressure,
+                active=lcp.film,
+                factor=lcp.factor,
+                iterations=lcp.iterations,
+                factorizations=lcp.factorizations,
+                solves=lcp.solves,
+                residual=lcp.residual,
+                converged=lcp.converged,
+                message=lcp.message,
+            )
+        )
+
+    def warm_start(self, solution, problem):
+        # The cavitated set of a nearby solution: near an equilibrium or a small perturbation it differs by a
+        # few nodes, so the active-set iteration converges in one or two steps instead of three to five, and
+        # those steps reuse the first factorization (a bordered solve).
+        old = solution.problem
+        if old.grid == problem.grid and old.pattern.n_free == problem.pattern.n_free:
+            return ~np.asarray(solution.active)
+        # Another grid (the nested-iteration start): the nearest node's state, which misses the rupture line by
+        # at most a coarse cell — the active-set iteration moves it from there.
+        cavitated = np.zeros(old.grid.size, bool)
+        cavitated[old.pattern.free >= 0] = ~np.asarray(solution.active)
+        cavitated = cavitated.reshape(old.grid.shape)
+        grid = problem.grid
+        j = np.rint(grid.theta / old.grid.dtheta).astype(int) % old.grid.n_theta
+        i = np.clip(np.rint(grid.z / old.grid.dz).astype(int), 0, old.grid.n_z - 1)
+        return cavitated[j][:, i].ravel()[problem.pattern.free >= 0]
+
+
+#: The registry: ``[model] cavitation`` string → strategy. A new model is one class and one entry here.
+CAVITATION_MODELS: dict[str, CavitationModel] = {m.name: m for m in (GumbelCavitation(), ReynoldsCavitation())}
+#: The seed paper's model, the default of :class:`~hydrobearing.reynolds.options.ModelOptions`.
+DEFAULT_CAVITATION = GumbelCavitation.name
+
+
+def cavitation_model(name: str) -> CavitationModel:
+    """The strategy registered under ``name``; refuses an unknown name with the list of valid ones."""
+    return CAVITATION_MODELS[check_choice("cavitation", name, CAVITATION_MODELS)]
