@@ -84,7 +84,7 @@ def test_a_degree_key_is_reported_in_degrees():
 def test_case_file_errors_name_the_file(tmp_path):
     path = tmp_path / "bad.toml"
     path.write_text("[bearing]\nstator_radius = 0.015\nclearance = 9e-5\nlength = 0.02\nradius = 1\n")
-    with pytest.raises(InvalidParameterError, match=r"bad\.toml: unknown key\(s\) in \[bearing\]: radius"):
+    with pytest.raises(InvalidParameterError, match=r"^unknown key\(s\) in \[bearing\]: radius.* \(in .*bad\.toml\)$"):
         load_case(path)
     path.write_bytes(b"\xff\xfe[bearing]")
     with pytest.raises(InvalidParameterError, match="is not valid TOML"):

@@ -69,7 +69,8 @@ def table(
 
 @contextlib.contextmanager
 def in_file(path: str | Path | None) -> Iterator[None]:
-    """Prefix any InvalidParameterError raised inside with the file it concerns (``path`` None: unchanged)."""
+    """Name the file in any InvalidParameterError raised inside: ``<message> (in <path>)`` (``path`` None:
+    unchanged). Appended, so the message still starts with the key it names."""
     if path is None:
         yield
         return
@@ -79,4 +80,4 @@ def in_file(path: str | Path | None) -> Iterator[None]:
         text = str(exc)
         if str(path) in text:
             raise
-        raise type(exc)(f"{path}: {text}") from None
+        raise type(exc)(f"{text} (in {path})") from None
