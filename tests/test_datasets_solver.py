@@ -76,7 +76,7 @@ def test_shipped_specs_are_valid():
     base = paper.base["bearing"]
     assert (base["stator_radius"], base["clearance"], base["length"]) == (0.015, 90e-6, 0.02)
     assert paper.base["fluid"]["viscosity"] == 0.05449
-    assert load_spec(SMOKE).n_samples <= 10
+    assert load_spec(SMOKE).n_samples <= 12
 
 
 def test_smoke_rows_match_a_direct_solve(smoke_dir):
@@ -140,7 +140,7 @@ def test_smoke_same_results_in_process_pool_and_dask(smoke_dir, tmp_path):
 def test_info_and_plot_on_the_smoke_dataset(smoke_dir, tmp_path, capsys):
     assert main(["datasets", "info", str(smoke_dir)]) == 0
     text = capsys.readouterr().out
-    assert "samples: 8/8 done (complete), 8 ok, 0 failed" in text and "failures: none" in text
+    assert "samples: 12/12 done (complete), 12 ok, 0 failed" in text and "failures: none" in text
     assert main(["datasets", "plot", str(smoke_dir), "--out", str(tmp_path)]) == 0
     assert (tmp_path / "kxx.png").stat().st_size > 0 and (tmp_path / "status.png").stat().st_size > 0
 
@@ -159,7 +159,7 @@ def test_real_job_resumed_after_sigkill_matches_an_uninterrupted_run(tmp_path):
     # The smoke spec made longer (60 samples in 30 chunks) so the kill lands part-way.
     spec_file = tmp_path / "longer.toml"
     spec_file.write_text(
-        SMOKE.read_text().replace("samples = 8", "samples = 60").replace("pressure = true", "pressure = false")
+        SMOKE.read_text().replace("samples = 12", "samples = 60").replace("pressure = true", "pressure = false")
     )
     spec = load_spec(spec_file)
     assert spec.n_chunks == 30

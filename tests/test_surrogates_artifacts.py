@@ -12,7 +12,7 @@ import torch
 
 from hydrobearing.errors import ArtifactError
 from hydrobearing.surrogates import BearingSurrogate, load
-from hydrobearing.surrogates._io import sha256
+from hydrobearing.surrogates._io import sha256, write_manifest
 from hydrobearing.surrogates.synthetic import synthetic_frame
 
 
@@ -39,6 +39,12 @@ def _rewrite_checksum(directory, meta_name, key, data_name):
     meta = json.loads((directory / meta_name).read_text())
     meta[key] = sha256(directory / data_name)
     (directory / meta_name).write_text(json.dumps(meta))
+    _reseal(directory)
+
+
+def _reseal(directory):
+    # An attacker who can write the files can rewrite the manifest too: the checks behind it must hold alone.
+    write_manifest(directory)
 
 
 class _Exploit:
@@ -50,10 +56,15 @@ class _Exploit:
 
 def test_saved_files_are_json_and_arrays_only(saved):
     names = sorted(p.name for p in saved["pce"].iterdir())
-    assert names == ["pce.json", "pce_arrays.npz", "surrogate.json"]
+    assert names == ["checksums.json", "pce.json", "pce_arrays.npz", "surrogate.json"]
     with np.load(saved["pce"] / "pce_arrays.npz", allow_pickle=False) as data:
         assert data["exponents"].dtype == np.int64
-    assert sorted(p.name for p in saved["nn"].iterdir()) == ["nn.json", "nn_weights.pt", "surrogate.json"]
+    assert sorted(p.name for p in saved["nn"].iterdir()) == [
+        "checksums.json",
+        "nn.json",
+        "nn_weights.pt",
+        "surrogate.json",
+    ]
     state = torch.load(saved["nn"] / "nn_weights.pt", weights_only=True)
     assert all(isinstance(v, torch.Tensor) for v in state.values())
 
@@ -62,8 +73,11 @@ def test_truncated_weights_are_refused_by_checksum(copy):
     d = copy("nn")
     data = (d / "nn_weights.pt").read_bytes()
     (d / "nn_weights.pt").write_bytes(data[: len(data) // 2])
+    with pytest.raises(ArtifactError, match="corrupt or was changed after saving"):
+        load(d)  # the manifest sees it first
+    _reseal(d)
     with pytest.raises(ArtifactError, match="corrupt or was replaced"):
-        load(d)
+        load(d)  # and nn.json's own checksum behind it
 
 
 def test_pickled_code_in_the_weights_is_never_run(copy, tmp_path, monkeypatch):
@@ -116,12 +130,15 @@ def test_pce_arrays_holding_objects_are_refused(copy):
 def test_missing_or_foreign_metadata_is_refused(copy, tmp_path):
     d = copy("pce")
     (d / "surrogate.json").write_text("{not json")
+    _reseal(d)
     with pytest.raises(ArtifactError, match="not valid JSON"):
         load(d)
     (d / "surrogate.json").write_text(json.dumps({"format": "something-else/1"}))
+    _reseal(d)
     with pytest.raises(ArtifactError, match=r"is not a hydrobearing\.surrogate/1 artifact"):
         BearingSurrogate.load(d)
     (d / "pce.json").unlink()
+    _reseal(d)
     with pytest.raises(ArtifactError):
         BearingSurrogate.load(d)
     with pytest.raises(ArtifactError, match="no surrogate at"):
@@ -137,5 +154,6 @@ def test_metadata_that_disagrees_with_the_regressor_is_refused(copy):
     meta["outputs"] = meta["outputs"][:-1]
     meta["targets"] = meta["targets"][:-1]
     (d / "surrogate.json").write_text(json.dumps(meta))
+    _reseal(d)
     with pytest.raises(ArtifactError, match="outputs"):
         load(d)

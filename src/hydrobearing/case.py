@@ -26,6 +26,7 @@ import numpy as np
 
 from . import config
 from ._checks import check_finite, check_keys
+from ._memory import check_grid
 from .dynamics.coefficients import DynamicCoefficients, dynamic_coefficients
 from .dynamics.equilibrium import EquilibriumResult, find_equilibrium
 from .dynamics.stability import GRAVITY, kxx_minus_kxy, lund_stability
@@ -150,7 +151,13 @@ def _build_case(data: dict[str, Any]) -> Case:
         wear_angle=math.radians(_number(b, "wear_angle_deg", 0.0)),
     )
     grooves = []
-    for k, g in enumerate(b.get("grooves", [])):
+    groove_tables = b.get("grooves", [])
+    if not isinstance(groove_tables, (list, tuple)):
+        raise InvalidParameterError(
+            f"[bearing] grooves must be a list of tables [{{angle_deg, width_deg, pressure, axial_fraction}}, ...]; "
+            f"got {groove_tables!r}"
+        )
+    for k, g in enumerate(groove_tables):
         if not isinstance(g, Mapping):
             raise InvalidParameterError(
                 f"grooves[{k}] must be a table {{angle_deg, width_deg, pressure, axial_fraction}}"
@@ -172,10 +179,17 @@ def _build_case(data: dict[str, Any]) -> Case:
     gtab = _table(data, "grid", required=False)
     n_theta, n_z = options.cavitation_model.default_grid
     grid = Grid(gtab.get("n_theta", n_theta), gtab.get("n_z", n_z), bearing.length)
+    check_grid(grid.n_theta, grid.n_z)
     if options.p_in < options.p_cav or options.p_out < options.p_cav:
         raise InvalidParameterError(
             f"p_in and p_out must be >= p_cav ({options.p_cav:g} Pa); got {options.p_in:g}, {options.p_out:g}"
         )
+
+    for k, g in enumerate(grooves):
+        if g.pressure < options.p_cav:
+            raise InvalidParameterError(
+                f"grooves[{k}].pressure must be >= p_cav ({options.p_cav:g} Pa); got {g.pressure:g} Pa"
+            )
 
     op = _table(data, "operation")
     speed = _number(op, "speed")
@@ -190,6 +204,7 @@ def _build_case(data: dict[str, Any]) -> Case:
     else:
         load = _number(op, "load")
     load_angle = math.radians(_number(op, "load_angle_deg", -90.0))
+    _check_scales(bearing, fluid, grid, speed)
     problem = FilmProblem(bearing, fluid, grid, options)
     return Case(problem, speed, position, load, load_angle, tilt, str(data.get("name", "")))
 
@@ -230,7 +245,15 @@ class CaseResult:
             d["factorizations"] = self.solution.factorizations
         d["converged"] = bool(self.solution.converged)
         d["message"] = self.solution.message
-        if self.equilibrium is not None:
+        if self.equilibrium is not None and not self.equilibrium.converged:
+            # No K, C or stability verdict at a point that is not an equilibrium: they would look like a result.
+            d.update(self.equilibrium.to_dict())
+            d["load"] = case.load
+            d["message"] = not_converged_message(self.equilibrium)
+            d["pressure_solves"] = self.equilibrium.pressure_solves
+            d["factorizations"] = self.equilibrium.factorizations
+            d["linear_solves"] = self.equilibrium.linear_solves
+        elif self.equilibrium is not None:
             eq, kc = self.equilibrium, self.coefficients
             w, speed, c = case.load, case.speed, bearing.clearance
             d.update(eq.to_dict())
@@ -279,7 +302,12 @@ class CaseResult:
             pressure_solves=1,
             factorizations=self.solution.factorizations,
         )
-        if self.equilibrium is not None:
+        if self.equilibrium is not None and self.coefficients is None:
+            # Not converged: only the iteration's own record, no coefficient or stability column.
+            eq = self.equilibrium
+            row.update(iterations=eq.iterations, residual=eq.residual, pressure_solves=eq.pressure_solves,
+                       factorizations=eq.factorizations)
+        elif self.equilibrium is not None:
             eq, kc, case = self.equilibrium, self.coefficients, self.case
             k_bar, c_bar = kc.dimensionless(case.load, case.bearing.clearance, case.speed)
             for names, values in ((COEFFICIENTS, (kc.stiffness, kc.damping)), (BARS, (k_bar, c_bar))):
@@ -306,6 +334,37 @@ def sommerfeld(case: Case) -> float:
     return case.fluid.viscosity * case.speed * b.length * b.stator_radius**3 / (math.pi * case.load * b.clearance**2)
 
 
+#: Largest magnitude a derived scale may reach: beyond it its square (a stiffness, a film term) overflows a float.
+_MAX_SCALE = 1e150
+
+
+def _check_scales(bearing: Bearing, fluid: Fluid, grid: Grid, speed: float) -> None:
+    """Refuse a case whose scales cannot be represented in floating point, naming the keys that set them.
+
+    The film pressure scale p* = μ ω (R / F)² and the grid steps R Δθ and L Δz enter the assembled equations
+    squared; outside [1 / _MAX_SCALE, _MAX_SCALE] they overflow or vanish, and the solver would fail with a
+    raw OverflowError, ZeroDivisionError or a singular factor.
+    """
+    radius, clearance = bearing.stator_radius, bearing.clearance
+    scales = {
+        "pressure scale viscosity * speed * (stator_radius / clearance)^2": (
+            fluid.viscosity * speed * (radius / clearance) ** 2
+            if radius / clearance < _MAX_SCALE
+            else math.inf,
+            "Pa",
+        ),
+        "circumferential step stator_radius * 2 pi / n_theta": (radius * 2 * math.pi / grid.n_theta, "m"),
+        "axial step length / n_z": (bearing.length / grid.n_z, "m"),
+        "clearance": (clearance, "m"),
+    }
+    for what, (value, unit) in scales.items():
+        if not (1.0 / _MAX_SCALE <= value <= _MAX_SCALE):
+            raise InvalidParameterError(
+                f"the {what} must be in [{1 / _MAX_SCALE:g}, {_MAX_SCALE:g}] {unit} to be represented in floating "
+                f"point; got {value:g}"
+            )
+
+
 def solve_case(source: str | Path | Mapping[str, Any] | Case) -> CaseResult:
     """Solve a case: the pressure at a given position, or the equilibrium under a load with K and C."""
     case = source if isinstance(source, Case) else load_case(source)
@@ -313,8 +372,18 @@ def solve_case(source: str | Path | Mapping[str, Any] | Case) -> CaseResult:
         sol = solve_pressure(case.problem, case.position, case.speed)
         return CaseResult(case, sol, film_loads(sol))
     eq = find_equilibrium(case.problem, case.speed, case.load, case.load_angle, tilt=case.tilt)
+    if not eq.converged:
+        return CaseResult(case, eq.solution, film_loads(eq.solution), eq, None)
     kc = dynamic_coefficients(eq.solution, case.options.coefficients)
     return CaseResult(case, eq.solution, film_loads(eq.solution), eq, kc)
+
+
+def not_converged_message(eq: EquilibriumResult) -> str:
+    """What did not converge, and by how much: the force balance's residual, as a fraction of the load."""
+    return (
+        f"equilibrium not converged: the film force misses the load by |f + W| / W = {eq.residual:.3g} "
+        f"after {eq.iterations} Newton iterations ({eq.message}); no K, C or stability computed"
+    )
 
 
 def run_case(source: str | Path | Mapping[str, Any] | Case) -> dict:

@@ -38,3 +38,11 @@ class ArtifactError(HydrobearingError, ValueError):
 
 class DatasetError(HydrobearingError, ValueError):
     """A dataset directory cannot be used as asked (different spec, locked, missing)."""
+
+
+class TrackingError(HydrobearingError, RuntimeError):
+    """The experiment-tracking store (MLflow) cannot be used: unreachable, or it refuses a name."""
+
+
+class StudyError(HydrobearingError, RuntimeError):
+    """A study produced no result at all (every sample failed): its statistics would be empty."""

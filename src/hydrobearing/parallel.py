@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import select
+import threading
+import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from dataclasses import dataclass
@@ -29,6 +32,51 @@ def single_threaded() -> None:
     except ImportError:  # pragma: no cover - optional
         return
     threadpool_limits(1)
+
+
+def worker_initializer(parent_pid: int) -> None:
+    """Initializer of a pool worker: one BLAS thread, and exit when the job's process ``parent_pid`` ends."""
+    single_threaded()
+    exit_with_parent(parent_pid)
+
+
+def exit_with_parent(parent_pid: int) -> None:
+    """End this process as soon as process ``parent_pid`` ends (it was killed, or crashed).
+
+    A pool worker's parent is the forkserver, not the job, so the kernel's parent-death signal
+    (``PR_SET_PDEATHSIG``) would fire on the wrong process; instead a daemon thread waits on the job's
+    process itself: a pidfd (Linux ≥ 5.3) becomes readable when it exits; elsewhere the thread polls it
+    every :data:`PARENT_POLL_S` seconds. With no worker left, the forkserver and the resource tracker see
+    their pipes close and exit too.
+    """
+
+    def watch() -> None:
+        try:
+            fd = os.pidfd_open(parent_pid)
+        except (AttributeError, OSError):  # no pidfd here, or the parent is already gone
+            fd = None
+        if fd is not None:
+            select.select([fd], [], [])
+        else:
+            while _process_exists(parent_pid):
+                time.sleep(PARENT_POLL_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
+
+
+#: Poll period of :func:`exit_with_parent` where there is no pidfd, s: an orphan works at most this long.
+PARENT_POLL_S = 1.0
+
+
+def _process_exists(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # exists, owned by someone else
+        return True
+    return True
 
 
 class InlineExecutor(Executor):
@@ -84,7 +132,10 @@ def open_executor(workers: int | None, scheduler: Any = None) -> Workers:
         context.set_forkserver_preload(list(PRELOAD))
     else:  # pragma: no cover - Windows
         context = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=n, mp_context=context, initializer=single_threaded)
+    # The initializer also ends each worker when this process dies (killed jobs leave no workers behind).
+    pool = ProcessPoolExecutor(
+        max_workers=n, mp_context=context, initializer=worker_initializer, initargs=(os.getpid(),)
+    )
     return Workers(pool, n, "process-pool", lambda: pool.shutdown(wait=True, cancel_futures=True))
 
 

@@ -37,13 +37,20 @@ from typing import Any
 import mlflow
 from mlflow.tracking import MlflowClient
 
-from .errors import ArtifactError
+from .errors import ArtifactError, TrackingError
 
 DEFAULT_TRACKING_URI = "sqlite:///mlflow.db"
 """Embedded default store: a SQLite file in the working directory (relative to it, like MLflow's own)."""
 
 # Progress bars on every artifact download clutter the command-line output.
 os.environ.setdefault("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")
+# MLflow retries a failing HTTP request for minutes by default (7 retries with backoff, 120 s timeouts); a
+# server that goes away mid-run should fail the run in seconds, not hang it. Users can still override both.
+os.environ.setdefault("MLFLOW_HTTP_REQUEST_MAX_RETRIES", "2")
+os.environ.setdefault("MLFLOW_HTTP_REQUEST_TIMEOUT", "15")
+
+#: Seconds :func:`check_store` waits for a tracking server to answer before calling it unreachable.
+REACH_TIMEOUT_S = 5.0
 
 # MLflow refuses longer parameter values; longer ones (a whole config) go in as artifacts instead.
 _MAX_PARAM_LENGTH = 6000
@@ -70,6 +77,58 @@ def _configure(tracking_uri: str | None) -> str:
         else:
             os.environ[name] = value
     return uri
+
+
+def check_store(tracking_uri: str | None = None, timeout_s: float = REACH_TIMEOUT_S) -> str:
+    """Check that the tracking store can be used, before any work is done; returns its URI.
+
+    An HTTP(S) server must answer its ``/health`` endpoint within ``timeout_s`` seconds (any HTTP answer
+    counts: a proxy may not route ``/health``); a SQLite store's folder must exist.
+
+    Raises
+    ------
+    TrackingError
+        Naming the URI, the reason and ``--no-tracking``.
+    """
+    import urllib.error
+    import urllib.request
+
+    uri = resolve_tracking_uri(tracking_uri)
+    advice = "start it, give another --tracking-uri, or run with --no-tracking"
+    if uri.startswith(("http://", "https://")):
+        try:
+            with urllib.request.urlopen(uri.rstrip("/") + "/health", timeout=timeout_s):
+                pass
+        except urllib.error.HTTPError:
+            pass  # it answered
+        except (urllib.error.URLError, OSError, ValueError) as exc:
+            reason = getattr(exc, "reason", exc)
+            raise TrackingError(
+                f"MLflow tracking server {uri} is unreachable ({reason}, waited {timeout_s:g} s); {advice}"
+            ) from None
+    elif uri.startswith("sqlite:///"):
+        folder = Path(uri[len("sqlite:///") :]).resolve().parent
+        if not folder.is_dir():
+            raise TrackingError(f"MLflow tracking store {uri}: folder {folder} does not exist; {advice}")
+    return uri
+
+
+def check_model_name(name: str, key: str = "tracking.registered_model") -> None:
+    """Refuse a registered-model name MLflow would refuse, before anything is trained (names ``key``)."""
+    from mlflow.exceptions import MlflowException
+
+    try:
+        from mlflow.utils.validation import _validate_model_name
+    except ImportError:  # pragma: no cover - a future MLflow moved it: keep its documented rule
+        _validate_model_name = None
+    if _validate_model_name is None:
+        if not name.strip() or "/" in name or ":" in name:
+            raise TrackingError(f"{key} must be a non-empty name without '/' or ':'; got {name!r}")
+        return
+    try:
+        _validate_model_name(name)
+    except MlflowException as exc:
+        raise TrackingError(f"{key} is not a valid MLflow model name: {exc.message}; got {name!r}") from None
 
 
 def _client(tracking_uri: str | None) -> MlflowClient:

@@ -48,6 +48,10 @@ def main(argv: list[str] | None = None) -> int:
     except HydrobearingError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:
+        # A file that cannot be read or written (permissions, a full disk): one line naming it, no traceback.
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

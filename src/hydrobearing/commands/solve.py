@@ -7,11 +7,16 @@ Parsing, one library call (:func:`hydrobearing.case.solve_case`), printing. The 
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
+from pathlib import Path
 
+from .. import _json
 from ..case import CaseResult, solve_case
+from ..errors import InvalidParameterError
+
+#: Exit status of a case that was solved but did not converge (2 is a refused input, as for every command).
+EXIT_NOT_CONVERGED = 3
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -29,11 +34,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _solve(args: argparse.Namespace) -> int:
+    if args.plot and Path(args.plot).exists() and not Path(args.plot).is_dir():
+        raise InvalidParameterError(f"--plot must name a directory; {args.plot!r} is a file")
     result = solve_case(args.case)
+    data = result.to_dict()
+    # An overflow is refused before anything is printed: the summary must not show "inf N" as a force either.
+    _json.check_finite_result(data, f"the solution of {args.case}")
     if args.json:
-        print(json.dumps(result.to_dict(), indent=2, allow_nan=False))
+        print(_json.dumps(data, indent=2))
     else:
         print(format_summary(result))
+    if not data["converged"]:
+        print(f"error: {data['message']}", file=sys.stderr)
+        return EXIT_NOT_CONVERGED
     if args.plot:
         from ..plots import save_field_figures
 
@@ -67,6 +80,9 @@ def format_summary(result: CaseResult) -> str:
     if case.name:
         lines.append(case.name)
         lines.append("=" * len(case.name))
+    if not d["converged"]:
+        lines.append("NOT CONVERGED: the values below are the last iterate, not a solution")
+        lines.append(f"  {d['message']}")
     lines.append("Inputs")
     lines.append(f"  bore              {_profile_text(bearing.profile)}")
     lines.append(
@@ -92,7 +108,8 @@ def format_summary(result: CaseResult) -> str:
     lines.append(f"  ε                 {d['eccentricity_ratio']:.4f}")
     if "attitude_angle_deg" in d:
         lines.append(f"  φ                 {d['attitude_angle_deg']:.2f}°")
-        lines.append(f"  Sommerfeld S      {d['sommerfeld']:.4g}")
+        if "sommerfeld" in d:
+            lines.append(f"  Sommerfeld S      {d['sommerfeld']:.4g}")
     lines.append(f"  solver            {d['message']}")
     lines.append("Results")
     fx, fy = d["force"]

@@ -14,8 +14,20 @@ from pathlib import Path
 
 import numpy as np
 
+from .._memory import check_table
 from ..errors import InvalidParameterError
 from ..reynolds.cavitation import CAVITATION_MODELS, DEFAULT_CAVITATION
+
+#: Columns a sweep keeps per speed (scalars, K, C and their dimensionless forms), for the memory estimate.
+_SWEEP_COLUMNS = 40
+
+
+def _count(text: str) -> int:
+    # "1e11" is a count too: read it exactly when it is a whole number, refuse it otherwise.
+    value = float(text)
+    if not value.is_integer():
+        raise ValueError
+    return int(value)
 
 
 def parse_speeds(text: str) -> np.ndarray:
@@ -25,19 +37,24 @@ def parse_speeds(text: str) -> np.ndarray:
             parts = text.split(":")
             if len(parts) != 3:
                 raise ValueError
-            start, stop, count = float(parts[0]), float(parts[1]), int(parts[2])
+            start, stop, count = float(parts[0]), float(parts[1]), _count(parts[2])
             if count < 2 or not (0 < start < stop) or not math.isfinite(stop):
                 raise ValueError
-            return np.linspace(start, stop, count)
-        values = np.array([float(v) for v in text.split(",")])
-        if values.size == 0 or np.any(~np.isfinite(values)) or np.any(values <= 0):
-            raise ValueError
-        return values
+            values = None
+        else:
+            values = np.array([float(v) for v in text.split(",")])
+            if values.size == 0 or np.any(~np.isfinite(values)) or np.any(values <= 0):
+                raise ValueError
     except ValueError:
         raise InvalidParameterError(
             f"speeds must be START:STOP:COUNT (0 < START < STOP, COUNT >= 2) or a comma list of positive "
             f"speeds, rad/s; got {text!r}"
         ) from None
+    if values is not None:
+        return values
+    # Each point is a row of every sweep column (and a solve): refuse a count that cannot fit first.
+    check_table(f"--speeds count {count}", count, _SWEEP_COLUMNS)
+    return np.linspace(start, stop, count)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -99,7 +116,7 @@ def _sweep(args: argparse.Namespace) -> int:
         print(
             f"{table['speed'][i]:10.4g} {table['eccentricity_ratio'][i]:8.4f} {table['attitude_angle_deg'][i]:8.2f} "
             + " ".join(f"{table[k][i]:11.4g}" for k in ("kxx", "kxy", "kyx", "kyy"))
-            + f" {'yes' if table['stable'][i] else 'no'}"
+            + f" {'FAILED' if table.message[i] else ('yes' if table['stable'][i] else 'no')}"
         )
     threshold = threshold_speed(table)
     if threshold is not None:

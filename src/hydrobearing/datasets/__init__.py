@@ -43,13 +43,14 @@ def load(directory: str | Path) -> pd.DataFrame:
     Raises
     ------
     DatasetError
-        ``directory`` holds no dataset.
+        ``directory`` holds no dataset, or a part is damaged (it fails its SHA-256; every damaged part is
+        named, and running the same ``generate`` command again repairs them).
     """
     from . import store
     from .evaluate import OUTPUT_COLUMNS
 
     metadata = store.read_metadata(directory)
-    df = store.read_parts(directory, metadata["inputs"])
+    df = store.read_parts(directory, metadata["inputs"], verify=store.has_checksums(metadata))
     df.attrs["metadata"] = metadata
     df.attrs["inputs"] = list(metadata["inputs"])
     df.attrs["outputs"] = list(OUTPUT_COLUMNS)

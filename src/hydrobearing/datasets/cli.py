@@ -14,7 +14,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "Running the same command again resumes a killed job; a different spec in DIR is refused.",
     )
     gen.add_argument("spec", help="dataset spec TOML (see datasets/paper-comparison.toml)")
-    gen.add_argument("--out", required=True, metavar="DIR", help="dataset directory (created or resumed)")
+    gen.add_argument(
+        "--out",
+        metavar="DIR",
+        help="dataset directory (created or resumed); default data/NAME with the spec's name, where the "
+        "training configs look for it",
+    )
     gen.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: the cores)")
     gen.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address, e.g. tcp://host:8786")
     gen.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -34,10 +39,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _generate(args: argparse.Namespace) -> int:
     from .runner import generate
+    from .spec import load_spec
 
-    summary = generate(
-        args.spec, args.out, workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress
-    )
+    spec = load_spec(args.spec)
+    out = args.out if args.out is not None else f"data/{spec.name}"
+    summary = generate(spec, out, workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress)
     print(summary.format())
     return 0
 

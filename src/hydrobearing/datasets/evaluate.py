@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from .._json import infinite_keys
 from ..errors import HydrobearingError
 from ..names import COUNTS, DATASET_OUTPUTS, INPUTS, unit
 
@@ -119,15 +120,16 @@ def solve_sample(case: dict, keep_pressure: bool) -> tuple[dict, dict[str, np.nd
     field : dict or None
         ``pressure`` ndarray (n_theta, n_z) Pa, ``theta`` (n_theta,) rad, ``z`` (n_z,) m.
     """
-    from ..case import solve_case
+    from ..case import not_converged_message, solve_case
 
     solved = solve_case(case)
     eq = solved.equilibrium
-    row = {
-        **solved.to_row(),
-        "converged": bool(solved.solution.converged and (eq is None or eq.converged)),
-        "message": eq.message if eq is not None else solved.solution.message,
-    }
+    converged = bool(solved.solution.converged and (eq is None or eq.converged))
+    if eq is not None:
+        message = eq.message if eq.converged else not_converged_message(eq)  # what failed, and by how much
+    else:
+        message = solved.solution.message
+    row = {**solved.to_row(), "converged": converged, "message": message}
     if not keep_pressure:
         return row, None
     field = {
@@ -136,6 +138,10 @@ def solve_sample(case: dict, keep_pressure: bool) -> tuple[dict, dict[str, np.nd
         "z": np.asarray(solved.z, dtype=float),
     }
     return row, field
+
+
+#: Outputs whose infinity is a value, not an overflow: the critical mass of a bearing stable at any mass.
+_INFINITE_BY_DEFINITION = frozenset({"critical_mass"})
 
 
 def evaluate_sample(
@@ -157,7 +163,12 @@ def evaluate_sample(
     try:
         result, field = evaluator(case_for_sample(base, inputs), keep_pressure)
         row = flatten_result(result)
-        if result.get("converged", True) is not True:
+        overflowed = [k for k in infinite_keys(result) if k not in _INFINITE_BY_DEFINITION]
+        if overflowed:
+            # An overflow is not a result: a row of inf would train a surrogate on garbage.
+            row.update(status=STATUS_FAILED, reason=f"not finite: {', '.join(overflowed[:8])} overflowed to infinity")
+            field = None
+        elif result.get("converged", True) is not True:
             reason = f"not converged: {result.get('message', '')}".rstrip(": ")
             row.update(status=STATUS_FAILED, reason=reason)
             field = None

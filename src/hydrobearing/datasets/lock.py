@@ -11,6 +11,7 @@ here is stale and is taken over with a warning. The message says which process h
 from __future__ import annotations
 
 import contextlib
+import errno
 import fcntl
 import json
 import os
@@ -89,7 +90,15 @@ def acquire(directory: str | Path) -> Path:
     """
     path = Path(directory) / LOCK_NAME
     for _ in range(5):
-        fd = os.open(path, os.O_CREAT | os.O_RDWR, 0o644)
+        try:
+            # O_NOFOLLOW: a lock that is a symbolic link is refused, never followed (its target would be truncated).
+            fd = os.open(path, os.O_CREAT | os.O_RDWR | os.O_NOFOLLOW, 0o644)
+        except OSError as exc:
+            if exc.errno == errno.ELOOP or path.is_symlink():
+                raise DatasetError(
+                    f"{path} is a symbolic link; a dataset lock must be a plain file: remove the link and run again"
+                ) from None
+            raise DatasetError(f"cannot open the lock {path}: {exc.strerror or exc}") from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -121,13 +130,34 @@ def acquire(directory: str | Path) -> Path:
     raise DatasetError(f"could not take the lock on {directory}: another writer keeps taking it")
 
 
+def check_held(path: Path) -> None:
+    """Raise unless this process still holds the lock file at ``path`` (same file, not deleted or replaced).
+
+    Someone deleting ``.lock`` while a writer runs lets a second writer take a new lock file; the first
+    writer sees that here before each write and stops, so two writers never both write the directory.
+    """
+    fd = _HELD.get(Path(path))
+    try:
+        same = fd is not None and os.fstat(fd).st_ino == os.lstat(path).st_ino
+    except FileNotFoundError:
+        same = False
+    if not same:
+        raise DatasetError(
+            f"the lock {path} was deleted or replaced while this job ran, so another writer may be using the "
+            "dataset; stopping without writing more (the finished chunks are kept: run the command again "
+            "once no other writer runs)"
+        )
+
+
 def release(path: Path) -> None:
     """Remove the lock if this process holds it."""
     fd = _HELD.pop(Path(path), None)
     if fd is None:
         return
     with contextlib.suppress(FileNotFoundError):
-        os.unlink(path)  # unlink while still holding the flock, so no one takes over a file being removed
+        # Only our own file: if ours was deleted and another writer made a new one, that one is not ours to remove.
+        if os.fstat(fd).st_ino == os.lstat(path).st_ino:
+            os.unlink(path)  # unlink while still holding the flock, so no one takes over a file being removed
     os.close(fd)
 
 

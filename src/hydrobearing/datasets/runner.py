@@ -8,7 +8,9 @@ killed is resumed by running it again: the parts in place are kept, the rest are
 from __future__ import annotations
 
 import math
+import os
 import platform
+import socket
 import subprocess
 import sys
 import time
@@ -33,7 +35,7 @@ from .evaluate import (
     evaluate_chunk,
     solve_sample,
 )
-from .lock import LOCK_NAME, locked
+from .lock import LOCK_NAME, check_held, locked
 from .spec import INPUT_UNITS, DatasetSpec, load_spec
 
 # Chunks in flight per worker: one running and one queued keeps every worker busy without holding the
@@ -161,11 +163,16 @@ def generate(
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     started = _utc_now()
-    with locked(out):
+    with locked(out) as lock_path:
+        metadata = store.read_metadata(out) if (out / store.METADATA_NAME).exists() else {}
+        _refuse_live_writer(out, metadata)
         store.remove_temporaries(out)
         metadata = _open_or_create(out, spec)
-        design = _design(out, spec)
+        verify = store.has_checksums(metadata)
+        design = _design(out, spec, verify)
         done = store.finished_chunks(out)
+        if verify:
+            done -= _drop_damaged(out)
         todo = [k for k in range(spec.n_chunks) if k not in done]
         skipped = sum(_chunk_len(spec, k) for k in done if k < spec.n_chunks)
         before_ok, before_failed = _count_status(out, done)
@@ -174,9 +181,11 @@ def generate(
         for record in runs:
             if record.get("status") == "running":  # we hold the lock: that writer is gone
                 record["status"] = "killed"
-        runs.append({"started": started, "status": "running", "skipped": skipped})
+        writer = {"pid": os.getpid(), "host": socket.gethostname()}
+        runs.append({"started": started, "status": "running", "skipped": skipped, **writer})
         store.write_metadata(out, metadata)
         status = "finished"
+        run.lock_path = lock_path
         try:
             if todo:
                 run.execute(todo, skipped, workers=workers, scheduler=scheduler, progress=progress)
@@ -184,27 +193,12 @@ def generate(
             status = "interrupted"
             raise
         finally:
-            wall = time.perf_counter() - start
-            total_ok, total_failed = before_ok + run.ok, before_failed + run.failed
-            runs[-1] = {
-                "started": started,
-                "finished": _utc_now(),
-                "status": status,
-                "wall_time": wall,
-                "skipped": skipped,
-                "computed": run.ok + run.failed,
-                "ok": run.ok,
-                "failed": run.failed,
-                "samples_per_s": (run.ok + run.failed) / wall if wall > 0 else None,
-                "solve_time_sum": run.solve_time,
-                "cpu_time_sum": run.cpu_time,
-                "workers": run.n_workers,
-                "executor": run.executor_name,
-                "worker_peak_rss": run.peak_rss(),
-            }
-            metadata["counts"] = {"ok": total_ok, "failed": total_failed, "done": total_ok + total_failed}
-            metadata["complete"] = total_ok + total_failed == spec.n_samples
-            store.write_metadata(out, metadata)
+            if not run.lock_lost():
+                _close_run(
+                    out, metadata, run, spec, (start, started), skipped, status, (before_ok, before_failed), writer
+                )
+    wall = time.perf_counter() - start
+    total_ok, total_failed = before_ok + run.ok, before_failed + run.failed
     return GenerateSummary(
         out=out,
         n_samples=spec.n_samples,
@@ -222,6 +216,62 @@ def generate(
     )
 
 
+def _refuse_live_writer(out: Path, metadata: dict) -> None:
+    """Refuse when the metadata names a running writer that is still alive here (its lock was deleted)."""
+    from .lock import _pid_alive
+
+    for record in metadata.get("runs", []):
+        pid, host = record.get("pid"), record.get("host")
+        if (
+            record.get("status") == "running"
+            and isinstance(pid, int)
+            and pid != os.getpid()
+            and host == socket.gethostname()
+            and _pid_alive(pid)
+        ):
+            raise DatasetError(
+                f"dataset {out} is being written by process {pid} on {host} (started {record.get('started')}), "
+                f"although its {LOCK_NAME} is gone; wait for that process to finish or stop it"
+            )
+
+
+def _close_run(
+    out: Path,
+    metadata: dict,
+    run: _Run,
+    spec: DatasetSpec,
+    timing: tuple[float, str],
+    skipped: int,
+    status: str,
+    before: tuple[int, int],
+    writer: dict,
+) -> None:
+    """Record this call's run (counts, timings, status) in the metadata."""
+    start, started = timing
+    wall = time.perf_counter() - start
+    total_ok, total_failed = before[0] + run.ok, before[1] + run.failed
+    metadata["runs"][-1] = {
+        "started": started,
+        "finished": _utc_now(),
+        "status": status,
+        **writer,
+        "wall_time": wall,
+        "skipped": skipped,
+        "computed": run.ok + run.failed,
+        "ok": run.ok,
+        "failed": run.failed,
+        "samples_per_s": (run.ok + run.failed) / wall if wall > 0 else None,
+        "solve_time_sum": run.solve_time,
+        "cpu_time_sum": run.cpu_time,
+        "workers": run.n_workers,
+        "executor": run.executor_name,
+        "worker_peak_rss": run.peak_rss(),
+    }
+    metadata["counts"] = {"ok": total_ok, "failed": total_failed, "done": total_ok + total_failed}
+    metadata["complete"] = total_ok + total_failed == spec.n_samples
+    store.write_metadata(out, metadata)
+
+
 class _Run:
     """The mutable bookkeeping of one ``generate`` call (lives for that call only)."""
 
@@ -236,6 +286,17 @@ class _Run:
         self.n_workers = 0
         self.executor_name = "none"
         self._rss: dict[str, int] = {}
+        self.lock_path: Path | None = None
+
+    def lock_lost(self) -> bool:
+        """Whether the lock file was deleted or replaced under this run (then another writer may own the directory)."""
+        if self.lock_path is None:
+            return False
+        try:
+            check_held(self.lock_path)
+        except DatasetError:
+            return True
+        return False
 
     def peak_rss(self) -> int:
         return max(self._rss.values(), default=0)
@@ -294,6 +355,8 @@ class _Run:
         return True
 
     def _store(self, result: ChunkResult) -> None:
+        if self.lock_path is not None:
+            check_held(self.lock_path)  # never write beside a second writer
         lo, _ = _chunk_bounds(self.spec, result.index)
         # Pressure first: a part in place then always means its fields are stored too.
         if result.pressure is not None:
@@ -365,15 +428,51 @@ def _open_or_create(out: Path, spec: DatasetSpec) -> dict:
     return metadata
 
 
-def _design(out: Path, spec: DatasetSpec) -> Any:
-    if (out / store.DESIGN_NAME).exists():
-        stored = store.read_design(out)
-        # The stored design is the plan the finished parts follow; a newer scipy drawing other points from
-        # the same seed must not mix two plans in one dataset.
-        return stored
+def _design(out: Path, spec: DatasetSpec, verify: bool = True) -> Any:
+    path = out / store.DESIGN_NAME
+    if path.exists():
+        why = store.verify_file(path) if verify else None
+        if why is None:
+            # The stored design is the plan the finished parts follow; a newer scipy drawing other points from
+            # the same seed must not mix two plans in one dataset.
+            return store.read_design(out, verify=False)
+        # Damaged: the seed redraws it; it is kept only if it is the plan the intact parts followed.
+        design = design_inputs(spec)
+        if not _design_matches_parts(out, spec, design):
+            raise DatasetError(
+                f"{path} is damaged ({why}) and the spec's seed no longer draws the plan its parts follow "
+                "(another scipy?); delete the directory to start over"
+            )
+        print(f"warning: {path} was damaged ({why}); redrawn from the spec's seed", file=sys.stderr)
+        store.write_design(out, design)
+        return design
     design = design_inputs(spec)
     store.write_design(out, design)
     return design
+
+
+def _design_matches_parts(out: Path, spec: DatasetSpec, design: Any) -> bool:
+    names = ["sample_id", *spec.input_names]
+    for index in sorted(store.finished_chunks(out)):
+        if store.verify_file(store.part_path(out, index)):
+            continue
+        part = store.read_table(store.part_path(out, index), verify=False).select(names).to_pandas()
+        planned = design.set_index("sample_id").loc[part["sample_id"], list(spec.input_names)].to_numpy()
+        if not np.array_equal(planned, part[list(spec.input_names)].to_numpy()):
+            return False
+    return True
+
+
+def _drop_damaged(out: Path) -> set[int]:
+    """Remove the parts that fail their checksum, so this run solves those chunks again (repair)."""
+    damaged = store.damaged_chunks(out)
+    for index, why in damaged.items():
+        print(
+            f"warning: {store.part_path(out, index)} is damaged ({why}); solving chunk {index} again",
+            file=sys.stderr,
+        )
+        store.remove_part(out, index)
+    return set(damaged)
 
 
 def _mismatch_message(out: Path, metadata: dict, spec: DatasetSpec) -> str:
@@ -476,11 +575,10 @@ def _git_commit() -> tuple[str | None, bool | None]:
 
 
 def _count_status(out: Path, chunks: set[int]) -> tuple[int, int]:
-    import pyarrow.parquet as pq
 
     ok = failed = 0
     for index in chunks:
-        status = pq.read_table(store.part_path(out, index), columns=["status"]).column("status").to_pylist()
+        status = store.read_table(store.part_path(out, index), verify=False).column("status").to_pylist()
         n_ok = sum(s == STATUS_OK for s in status)
         ok += n_ok
         failed += len(status) - n_ok

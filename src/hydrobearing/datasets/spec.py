@@ -50,6 +50,7 @@ from pathlib import Path
 from typing import Any
 
 from .._checks import check_choice, check_int, check_keys, check_range
+from .._memory import check_table
 from ..config import in_file, read_toml
 from ..config import table as table_of
 from ..errors import HydrobearingError, InvalidParameterError
@@ -273,6 +274,8 @@ def _build_spec(data: dict, root: Path, *, check_cases: bool) -> DatasetSpec:
     base = _read_base(data["base"], root)
     inputs = _read_inputs(data["inputs"])
     design = _read_design(data["design"], inputs)
+    # The whole design (sample_id + inputs) is drawn and stored before any solve.
+    check_table(f"design.samples = {design.samples}", design.samples, len(inputs) + 1)
     outputs = _table(data, "outputs", _OUTPUT_KEYS)
     keep_pressure = outputs.get("pressure", False)
     if not isinstance(keep_pressure, bool):

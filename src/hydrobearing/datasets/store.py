@@ -6,16 +6,22 @@
       metadata.json          spec + sha256, versions, git commit, grid, model options, runs and timings
       design.parquet         sample_id + inputs of every planned sample (written before any solve)
       parts/part-000000.parquet ...   one per finished chunk: sample_id, inputs, status, reason, outputs
+      parts/part-000000.parquet.sha256 ...   its SHA-256, written before the part is moved in place
       pressure.zarr/         optional: pressure (n_samples, n_theta, n_z) Pa indexed by sample_id, theta, z
       .lock                  PID and host of the writer while a job runs
 
 Every file is written under a temporary name and moved in place with ``os.replace``, so a kill at any
 moment leaves either the whole file or none of it. A part is written only after its pressure fields,
 so a present part means its chunk is complete everywhere.
+
+Every part's SHA-256 is recorded beside it when it is written (format 2), and the design's in the
+metadata; a reader verifies them, so a damaged file is named and refused instead of read back with
+changed values, and a resumed job solves a damaged chunk again (repair).
 """
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import re
@@ -27,6 +33,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from .._checksum import sha256
 from ..errors import DatasetError
 from .evaluate import COUNT_COLUMNS, OUTPUT_COLUMNS
 
@@ -34,7 +41,11 @@ METADATA_NAME = "metadata.json"
 DESIGN_NAME = "design.parquet"
 PARTS_DIR = "parts"
 PRESSURE_NAME = "pressure.zarr"
-FORMAT_VERSION = 1
+#: 2: a SHA-256 per part (``part-NNNNNN.parquet.sha256``) and of the design (``metadata["design_sha256"]``).
+FORMAT_VERSION = 2
+#: The first format whose parts carry checksums; older datasets are read unverified, with a warning.
+CHECKSUM_FORMAT = 2
+CHECKSUM_SUFFIX = ".sha256"
 _PART_RE = re.compile(r"^part-(\d{6,})\.parquet$")
 _TMP_MARK = ".tmp-"
 
@@ -42,6 +53,37 @@ _TMP_MARK = ".tmp-"
 def part_path(root: str | Path, index: int) -> Path:
     """The Parquet part of chunk ``index``."""
     return Path(root) / PARTS_DIR / f"part-{index:06d}.parquet"
+
+
+def checksum_path(path: Path) -> Path:
+    """The file holding the SHA-256 of ``path``."""
+    return path.with_name(path.name + CHECKSUM_SUFFIX)
+
+
+def verify_file(path: Path) -> str | None:
+    """Why the file at ``path`` fails its recorded SHA-256 (missing, no checksum, mismatch), or None if intact."""
+    if not path.is_file():
+        return "missing"
+    try:
+        expected = checksum_path(path).read_text().strip()
+    except FileNotFoundError:
+        return "no checksum recorded"
+    actual = sha256(path)
+    if actual != expected:
+        return f"SHA-256 {actual[:12]}… differs from the recorded {expected[:12]}…"
+    return None
+
+
+def damaged_chunks(root: str | Path) -> dict[int, str]:
+    """Finished chunks whose part fails its checksum: {chunk index: what is wrong}."""
+    return {k: why for k in sorted(finished_chunks(root)) if (why := verify_file(part_path(root, k)))}
+
+
+def remove_part(root: str | Path, index: int) -> None:
+    """Delete the part of chunk ``index`` and its checksum (a damaged part, before it is solved again)."""
+    path = part_path(root, index)
+    for p in (path, checksum_path(path)):
+        p.unlink(missing_ok=True)
 
 
 def finished_chunks(root: str | Path) -> set[int]:
@@ -75,11 +117,30 @@ def _replace_durably(tmp: Path, path: Path) -> None:
     os.replace(tmp, path)
 
 
+def _write_failed(path: Path, tmp: Path, exc: OSError) -> DatasetError:
+    # A full disk (or a permission change) mid-write: remove the half-written temporary, name the file.
+    tmp.unlink(missing_ok=True)
+    hint = "free some space and run the same command again to resume" if exc.errno == errno.ENOSPC else ""
+    return DatasetError(f"cannot write {path}: {exc.strerror or exc}" + (f"; {hint}" if hint else ""))
+
+
 def write_json(path: Path, data: Any) -> None:
     """Write JSON atomically (temporary file, then ``os.replace``)."""
     tmp = _tmp_name(path)
-    tmp.write_text(json.dumps(data, indent=2, sort_keys=False, allow_nan=False) + "\n")
-    _replace_durably(tmp, path)
+    try:
+        tmp.write_text(json.dumps(data, indent=2, sort_keys=False, allow_nan=False) + "\n")
+        _replace_durably(tmp, path)
+    except OSError as exc:
+        raise _write_failed(path, tmp, exc) from None
+
+
+def _write_text_atomic(path: Path, text: str) -> None:
+    tmp = _tmp_name(path)
+    try:
+        tmp.write_text(text)
+        _replace_durably(tmp, path)
+    except OSError as exc:
+        raise _write_failed(path, tmp, exc) from None
 
 
 def read_metadata(root: str | Path) -> dict:
@@ -99,6 +160,19 @@ def read_metadata(root: str | Path) -> dict:
         raise DatasetError(f"{path} is not valid JSON: {exc}") from None
 
 
+def has_checksums(metadata: dict) -> bool:
+    """Whether the dataset's parts carry checksums (format 2 on); an older one is read with a warning."""
+    if int(metadata.get("format", 1)) >= CHECKSUM_FORMAT:
+        return True
+    import warnings
+
+    warnings.warn(
+        f"dataset format {metadata.get('format', 1)} records no checksums: its parts are read unverified",
+        stacklevel=3,
+    )
+    return False
+
+
 def write_metadata(root: str | Path, metadata: dict) -> None:
     write_json(Path(root) / METADATA_NAME, metadata)
 
@@ -113,11 +187,35 @@ def part_schema(input_names: list[str] | tuple[str, ...]) -> pa.Schema:
     return pa.schema(fields)
 
 
-def write_table_atomic(table: pa.Table, path: Path) -> None:
+def write_table_atomic(table: pa.Table, path: Path) -> str:
+    """Write ``table`` to ``path`` atomically, its SHA-256 beside it first; returns the digest."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = _tmp_name(path)
-    pq.write_table(table, tmp)
-    _replace_durably(tmp, path)
+    try:
+        pq.write_table(table, tmp)
+        digest = sha256(tmp)
+        # The checksum goes in place before the file: a part in place always has its checksum.
+        _write_text_atomic(checksum_path(path), digest + "\n")
+        _replace_durably(tmp, path)
+    except OSError as exc:
+        raise _write_failed(path, tmp, exc) from None
+    return digest
+
+
+def read_table(path: Path, schema: pa.Schema | None = None, *, verify: bool = True) -> pa.Table:
+    """Read a Parquet file of the dataset, after checking its SHA-256 when ``verify``.
+
+    Raises
+    ------
+    DatasetError
+        The file is damaged: it fails its checksum, or it is not a readable Parquet file.
+    """
+    if verify and (why := verify_file(path)):
+        raise DatasetError(f"{path} is damaged ({why})")
+    try:
+        return pq.read_table(path, schema=schema)
+    except (pa.ArrowException, OSError) as exc:
+        raise DatasetError(f"{path} is damaged (not a readable Parquet file: {' '.join(str(exc).split())})") from None
 
 
 def write_part(root: str | Path, index: int, rows: list[dict], input_names: list[str] | tuple[str, ...]) -> Path:
@@ -128,25 +226,40 @@ def write_part(root: str | Path, index: int, rows: list[dict], input_names: list
     return path
 
 
-def write_design(root: str | Path, design: pd.DataFrame) -> None:
-    write_table_atomic(pa.Table.from_pandas(design, preserve_index=False), Path(root) / DESIGN_NAME)
+def write_design(root: str | Path, design: pd.DataFrame) -> str:
+    """Write the design; returns its SHA-256 (also kept beside it)."""
+    return write_table_atomic(pa.Table.from_pandas(design, preserve_index=False), Path(root) / DESIGN_NAME)
 
 
-def read_design(root: str | Path) -> pd.DataFrame:
+def read_design(root: str | Path, *, verify: bool = True) -> pd.DataFrame:
     path = Path(root) / DESIGN_NAME
     if not path.is_file():
         raise DatasetError(f"dataset {root} has no {DESIGN_NAME}; it was not created by hydrobearing generate")
-    return pq.read_table(path).to_pandas()
+    return read_table(path, verify=verify).to_pandas()
 
 
-def read_parts(root: str | Path, input_names: list[str] | tuple[str, ...]) -> pd.DataFrame:
-    """All finished parts as one DataFrame, sorted by ``sample_id`` (empty with the columns if none)."""
+def read_parts(root: str | Path, input_names: list[str] | tuple[str, ...], *, verify: bool = True) -> pd.DataFrame:
+    """All finished parts as one DataFrame, sorted by ``sample_id`` (empty with the columns if none).
+
+    Raises
+    ------
+    DatasetError
+        A part fails its checksum or is not readable (with ``verify``, every damaged part is named).
+    """
     schema = part_schema(input_names)
-    paths = [part_path(root, k) for k in sorted(finished_chunks(root))]
+    chunks = sorted(finished_chunks(root))
+    if verify and (damaged := damaged_chunks(root)):
+        names = ", ".join(f"{part_path(root, k).name} ({why})" for k, why in list(damaged.items())[:5])
+        more = f" and {len(damaged) - 5} more" if len(damaged) > 5 else ""
+        raise DatasetError(
+            f"dataset {root}: {len(damaged)} damaged part(s): {names}{more}; run the same hydrobearing generate "
+            "command again to solve those chunks again (repair)"
+        )
+    paths = [part_path(root, k) for k in chunks]
     if not paths:
         table = schema.empty_table()
     else:
-        table = pa.concat_tables([pq.read_table(p, schema=schema) for p in paths])
+        table = pa.concat_tables([read_table(p, schema, verify=False) for p in paths])
     df = table.to_pandas(types_mapper={pa.int64(): pd.Int64Dtype()}.get)
     df["sample_id"] = df["sample_id"].astype(np.int64)
     return df.sort_values("sample_id", kind="stable").reset_index(drop=True)

@@ -191,8 +191,13 @@ def initial_guess(
         long = math.hypot(radial, tangential)
         return 1.0 / (1.0 / short + 1.0 / long)
 
-    eps_max = 0.95
-    eps = eps_max if capacity(eps_max) < w else brentq(lambda e: capacity(e) - w, 1e-9, eps_max)
+    eps_min, eps_max = 1e-9, 0.95
+    if capacity(eps_max) < w:
+        eps = eps_max
+    elif capacity(eps_min) >= w:  # a load so light (or a speed so high) that the rotor sits at the centre
+        eps = eps_min
+    else:
+        eps = brentq(lambda e: capacity(e) - w, eps_min, eps_max)
     phi = math.atan2(math.pi * math.sqrt(1 - eps**2), 4 * eps)
     # Rotate the load direction by φ in the direction of rotation (CCW).
     direction = np.array(

@@ -2,20 +2,14 @@
 
 from __future__ import annotations
 
-import hashlib
 import json
 from pathlib import Path
 from typing import Any
 
+from .._checksum import sha256
 from ..errors import ArtifactError
 
-
-def sha256(path: Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
+__all__ = ["check_checksum", "read_json", "sha256", "verify_manifest", "write_json", "write_manifest"]
 
 
 def write_json(path: Path, data: dict[str, Any]) -> None:
@@ -50,3 +44,53 @@ def check_checksum(path: Path, expected: str | None, kind: str) -> None:
             f"{kind} file {path} is corrupt or was replaced: SHA-256 {actual[:12]}… differs from the "
             f"recorded {expected[:12]}…"
         )
+
+
+MANIFEST = "checksums.json"
+MANIFEST_FORMAT = "hydrobearing.checksums/1"
+
+
+def write_manifest(directory: Path) -> Path:
+    """Record the SHA-256 of every file of an artifact directory in its manifest (written last)."""
+    directory = Path(directory)
+    files = {
+        p.relative_to(directory).as_posix(): sha256(p)
+        for p in sorted(directory.rglob("*"))
+        if p.is_file() and p.name != MANIFEST
+    }
+    path = directory / MANIFEST
+    write_json(path, {"format": MANIFEST_FORMAT, "algorithm": "sha256", "files": files})
+    return path
+
+
+def verify_manifest(directory: Path, required: tuple[str, ...]) -> None:
+    """Refuse an artifact directory unless every file its manifest lists (and every ``required`` one) is intact.
+
+    Raises
+    ------
+    ArtifactError
+        No manifest, a required file not covered by it, or a file missing or changed since it was saved.
+    """
+    directory = Path(directory)
+    path = directory / MANIFEST
+    if not path.is_file():
+        raise ArtifactError(
+            f"{directory} has no {MANIFEST}: it was saved by an older hydrobearing or altered; train it again"
+        )
+    manifest = read_json(path, MANIFEST_FORMAT)
+    files = manifest.get("files")
+    if not isinstance(files, dict) or not all(isinstance(v, str) for v in files.values()):
+        raise ArtifactError(f"{path} is malformed: 'files' must map file names to SHA-256 digests")
+    uncovered = [name for name in required if name not in files]
+    if uncovered:
+        raise ArtifactError(f"{path} does not cover {', '.join(uncovered)}: the artifact was altered")
+    for name, expected in files.items():
+        file = directory / name
+        if ".." in Path(name).parts or not file.is_file():
+            raise ArtifactError(f"artifact file {file} listed in {MANIFEST} is missing")
+        actual = sha256(file)
+        if actual != expected:
+            raise ArtifactError(
+                f"artifact file {file} is corrupt or was changed after saving: SHA-256 {actual[:12]}… differs "
+                f"from the recorded {expected[:12]}…"
+            )

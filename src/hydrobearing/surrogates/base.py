@@ -23,7 +23,7 @@ import pandas as pd
 
 from .._checks import check_choice, check_positive
 from ..errors import ArtifactError, InvalidParameterError
-from . import _io
+from . import _io, basecase
 from .scaling import DEFAULT_OUTPUTS, REQUIRED_INPUTS, learned_name, to_dimensional, to_learned
 from .validation import check_fitted
 
@@ -76,6 +76,20 @@ def design_box_from_metadata(metadata: Mapping[str, Any] | None) -> dict[str, tu
         if isinstance(value, (list, tuple)) and len(value) == 2:
             box[name] = (float(value[0]), float(value[1]))
     return box
+
+
+def _trained_base_case(
+    metadata: Mapping[str, Any] | None, inputs: Sequence[str], bounds: Mapping[str, tuple[float, float]]
+) -> dict[str, Any] | None:
+    """The frozen base case of the training dataset (its spec's ``base``), or None without metadata."""
+    spec = (metadata or {}).get("spec")
+    if not isinstance(spec, Mapping):
+        return None
+    box = design_box_from_metadata(metadata)
+    varied = {name for name, (low, high) in box.items() if low != high}
+    fill = {name: low for name, (low, _) in box.items()}
+    fill.update({name: low for name, (low, _) in bounds.items()})
+    return basecase.safe_fingerprint(spec.get("base"), fill, set(inputs) | varied)
 
 
 class BearingSurrogate:
@@ -268,7 +282,37 @@ class BearingSurrogate:
         self.clearance_ = None if clearance is None else float(clearance)
         self.bounds_ = {name: (float(lo), float(hi)) for name, lo, hi in zip(self.inputs, low, high, strict=True)}
         self.n_train_ = len(X)
+        self.base_case_ = _trained_base_case(frame.attrs.get("metadata"), self.inputs, self.bounds_)
         return self
+
+    def base_case_mismatch(self, case: Mapping[str, Any]) -> list[str]:
+        """What in ``case`` (case tables) differs from the bearing this surrogate was trained on.
+
+        Only what the surrogate cannot represent is compared: every key of the training base case that is
+        neither one of its inputs nor an input its dataset varied (the bore kind, the clearance unless it
+        is an input, viscosity, radius, length, grooves, grid, model options, load direction, ...).
+
+        Returns
+        -------
+        list of str
+            ``"bearing.clearance: trained 9e-05, given 0.0002"`` per difference; empty when the surrogate
+            represents ``case``.
+
+        Raises
+        ------
+        InvalidParameterError
+            ``case`` is not a valid case, or the surrogate records no training base case (trained on a
+            frame without dataset metadata), so it cannot tell.
+        """
+        check_fitted(self, "estimator_")
+        trained = getattr(self, "base_case_", None)
+        if trained is None:
+            raise InvalidParameterError(
+                "this surrogate records no training base case (it was fitted on a frame without dataset "
+                "metadata), so it cannot say whether it represents another bearing"
+            )
+        fill = {name: low for name, (low, _) in self.bounds_.items()}
+        return basecase.differences(trained, basecase.fingerprint(case, fill))
 
     def _query_array(self, inputs: Any) -> tuple[np.ndarray, Any]:
         if isinstance(inputs, pd.DataFrame):
@@ -310,6 +354,7 @@ class BearingSurrogate:
         X, index = self._query_array(inputs)
         if not np.all(np.isfinite(X)):
             raise InvalidParameterError("query inputs must be finite; got NaN or inf")
+        self._check_domain(X)
         learned = self.estimator_.predict(X)
         idx = {name: i for i, name in enumerate(self.inputs)}
         speed = X[:, idx["speed"]] if "speed" in idx else np.ones(len(X))
@@ -328,6 +373,23 @@ class BearingSurrogate:
         frame = pd.DataFrame(values, columns=list(self.outputs), index=index, copy=False)
         frame[OUTSIDE] = outside
         return frame
+
+    def _check_domain(self, X: np.ndarray) -> None:
+        # An impossible input (speed -300 rad/s, load 0 N) has no answer: refuse it rather than return NaN.
+        from ..names import INPUTS
+
+        for k, name in enumerate(self.inputs):
+            column = X[:, k]
+            if name in INPUTS:
+                spec = INPUTS[name]
+                low, high, closed = spec.range
+                lo_ok = column >= low if closed in ("both", "left") else column > low
+                hi_ok = column <= high if closed in ("both", "right") else column < high
+                bad = ~(lo_ok & hi_ok)
+                if bad.any():
+                    spec.check(float(column[bad][0]))  # raises, naming the input and its range in its unit
+            if name in self.log_inputs and np.any(column <= 0):
+                raise InvalidParameterError(f"{name} must be > 0 (it is scaled in log space); got {column.min():g}")
 
     def sobol_indices(self) -> pd.DataFrame:
         """First-order and total Sobol indices of each learned target, from the PCE coefficients.
@@ -373,6 +435,7 @@ class BearingSurrogate:
             "loss_weighting": self.loss_weighting,
             "bounds": {k: list(v) for k, v in self.bounds_.items()},
             "n_train": int(self.n_train_),
+            "base_case": getattr(self, "base_case_", None),
             "hydrobearing_version": __version__,
         }
 
@@ -383,12 +446,15 @@ class BearingSurrogate:
         directory.mkdir(parents=True, exist_ok=True)
         self.estimator_.save(directory)
         _io.write_json(directory / META, self.to_dict())
+        _io.write_manifest(directory)  # last: it covers every file above
         return directory
 
     @classmethod
     def load(cls, directory: str | os.PathLike) -> BearingSurrogate:
         """Read a surrogate written by :meth:`save`; a corrupt or mismatched one raises ArtifactError."""
         directory = Path(directory)
+        # Before anything is read: a changed clearance, box or scaler would load as a valid, wrong model.
+        _io.verify_manifest(directory, (META,))
         meta = _io.read_json(directory / META, FORMAT)
         try:
             kind = check_choice("kind", meta["kind"], KINDS)
@@ -435,4 +501,5 @@ class BearingSurrogate:
         model.clearance_ = None if meta["clearance"] is None else float(meta["clearance"])
         model.bounds_ = {name: bounds[name] for name in model.inputs}
         model.n_train_ = int(meta.get("n_train", 0))
+        model.base_case_ = meta.get("base_case")
         return model

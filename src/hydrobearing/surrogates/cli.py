@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
+import sys
 
+from .. import _json
 from ..names import INPUTS
 from .scaling import INPUTS as SURROGATE_INPUTS
 
@@ -100,10 +101,12 @@ def _predict(args: argparse.Namespace) -> int:
     frame = pd.DataFrame({name: np.resize(np.asarray(given[name], float), n) for name in model.input_names})
     result = pd.concat([frame, model.predict(frame)], axis=1)
     if args.json:
-        print(json.dumps(result.to_dict(orient="records"), indent=2))
+        print(_json.dumps(result.to_dict(orient="records"), what="the prediction", indent=2))
     else:
         with pd.option_context("display.width", 200, "display.max_columns", None):
             print(result.to_string(index=False, float_format=lambda v: f"{v:.6g}"))
     if result["outside_training_box"].any():
-        print(f"warning: {int(result['outside_training_box'].sum())} row(s) outside the training box {model.bounds}")
+        # stdout holds only the table or the JSON; the warning goes to stderr.
+        n_out = int(result["outside_training_box"].sum())
+        print(f"warning: {n_out} row(s) outside the training box {model.bounds}", file=sys.stderr)
     return 0

@@ -113,6 +113,31 @@ class _PerOutputSparse:
         return self
 
 
+def n_terms(order: int, dim: int) -> int:
+    """Terms of a total-order ``order`` expansion in ``dim`` variables: C(dim + order, order)."""
+    return math.comb(dim + order, order)
+
+
+def fit_feasibility(n_rows: int, dim: int, orders: Sequence[int], solvers: Sequence[str], cv: int) -> str | None:
+    """Why no candidate of these settings can be fitted on ``n_rows`` training rows, or None if one can.
+
+    Least squares needs :data:`_MIN_ROWS_PER_TERM` rows per term; a sparse solver needs at least ``cv`` rows
+    for its folds. Checked before anything is trained, so a job never fails after saving other models.
+    """
+    lowest = min(int(o) for o in orders)
+    if any(s != "lstsq" for s in solvers) and n_rows >= cv:
+        return None
+    needed = math.ceil(_MIN_ROWS_PER_TERM * n_terms(lowest, dim))
+    if "lstsq" in solvers and n_rows >= needed:
+        return None
+    parts = []
+    if "lstsq" in solvers:
+        parts.append(f"least squares at order {lowest} needs {needed} ({n_terms(lowest, dim)} terms in {dim} inputs)")
+    if any(s != "lstsq" for s in solvers):
+        parts.append(f"the sparse solvers need at least cv = {cv}")
+    return f"{n_rows} training rows cannot fit any PCE candidate: {'; '.join(parts)}"
+
+
 def _sklearn_adapter(solver: str, cv: int, seed: int):
     # chaospy checks for a scikit-learn BaseEstimator; build the subclass lazily so that importing this
     # module (to load and predict) needs neither scikit-learn nor chaospy.

@@ -135,6 +135,33 @@ def _make_surrogate(config: TrainingConfig, kind: str, clearance: float | None, 
     )
 
 
+def check_fittable(config: TrainingConfig, n_train: int, clearance: float | None) -> None:
+    """Refuse, before anything is trained, a config whose surrogates cannot be fitted on ``n_train`` rows.
+
+    The learning curve's sizes count too: a size too small for the PCE would otherwise fail after the
+    full-size models were saved.
+    """
+    if "pce" not in config.surrogates:
+        return
+    from .pce import fit_feasibility
+
+    regressor = _make_surrogate(config, "pce", clearance)._regressor()
+    dim = len(config.data.inputs)
+    reason = fit_feasibility(n_train, dim, regressor.orders, regressor.solvers, int(regressor.cv))
+    if reason:
+        raise InvalidParameterError(
+            f"{config.name}: {reason}; add samples to the dataset, lower pce.orders, or add a sparse solver "
+            "to pce.solvers (nothing was trained)"
+        )
+    for size in sorted({s for s in config.learning_curve.sizes if s < n_train}):
+        reason = fit_feasibility(size, dim, regressor.orders, regressor.solvers, int(regressor.cv))
+        if reason:
+            raise InvalidParameterError(
+                f"{config.name}: learning_curve.sizes has {size}, but {reason}; drop the smaller sizes "
+                "(nothing was trained)"
+            )
+
+
 def _learning_curve(
     config: TrainingConfig,
     parts: dict[str, pd.DataFrame],
@@ -195,6 +222,16 @@ def train(
         The TOML file, logged as an artifact when given.
     """
     track = config.tracking.enabled if tracking is None else tracking
+    if track:
+        # Before the dataset is read or anything trained: an unreachable server fails in seconds, and a name
+        # MLflow would refuse at registration is refused now, not after the models are fitted.
+        from .. import tracking as tracking_module
+
+        tracking_module.check_store(tracking_uri)
+        if config.tracking.registered_model:
+            tracking_module.check_model_name(config.tracking.registered_model)
+    else:
+        tracking_module = None
     out = Path(output_dir if output_dir is not None else config.output_dir)
     out.mkdir(parents=True, exist_ok=True)
     if frame is None:
@@ -217,11 +254,7 @@ def train(
     }
     split_record["key"] = id_column or "row of the usable (status ok, finite) rows"
     data_hash = spec_hash(metadata)
-
-    if track:
-        from .. import tracking as tracking_module
-    else:
-        tracking_module = None
+    check_fittable(config, len(parts["train"]), clearance)
 
     runs: dict[str, SurrogateRun] = {}
     parent_id = None

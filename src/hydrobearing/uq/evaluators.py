@@ -224,5 +224,33 @@ def make_evaluator(
         from .. import surrogates
 
         predictor = surrogates.load(ev.model, tracking_uri=tracking_uri)
+    check_base_case(predictor, spec, ev.model)
     allow = ev.allow_outside if allow_outside is None else allow_outside
     return SurrogateEvaluator(predictor, spec, allow_outside=allow, name=f"surrogate {ev.model}")
+
+
+def check_base_case(predictor: Any, spec: UQSpec, model: Any = None) -> None:
+    """Refuse a study whose base case the surrogate cannot represent, naming every difference.
+
+    A surrogate answers for the bearing it was trained on; a study of another clearance, viscosity or bore
+    through it would print the trained bearing's statistics. Predictors that cannot tell (no
+    ``base_case_mismatch``, or no recorded training case) pass with a warning on stderr.
+    """
+    import sys
+
+    mismatch = getattr(predictor, "base_case_mismatch", None)
+    if mismatch is None:
+        return
+    try:
+        differences = mismatch(spec.case)
+    except InvalidParameterError as exc:
+        if "records no training base case" not in str(exc):
+            raise
+        print(f"warning: the base case of the study is not checked against the surrogate: {exc}", file=sys.stderr)
+        return
+    if differences:
+        raise InvalidParameterError(
+            f"the study's base case is not the bearing the surrogate {model or ''} was trained on, in what it "
+            f"cannot represent: {'; '.join(differences)}; use evaluator.kind = 'solver', or a surrogate trained "
+            "on this bearing"
+        )

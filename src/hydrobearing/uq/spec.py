@@ -59,6 +59,7 @@ from typing import Any
 import numpy as np
 
 from .._checks import check_choice, check_int, check_keys, check_positive, check_range
+from .._memory import check_table
 from ..config import in_file, read_toml
 from ..errors import InvalidParameterError
 from ..names import COEFFICIENTS as _COEFFICIENTS
@@ -185,7 +186,13 @@ class Correlation:
             raise InvalidParameterError(
                 f"correlation.parameters must name at least two distinct parameters; got {list(self.parameters)}"
             )
-        m = np.array(self.matrix, dtype=float)
+        try:
+            m = np.array(self.matrix, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidParameterError(
+                f"correlation.matrix must be a square table of numbers, one row of {len(self.parameters)} per "
+                f"parameter; got {self.matrix!r}"
+            ) from None
         n = len(self.parameters)
         if m.shape != (n, n):
             raise InvalidParameterError(
@@ -348,6 +355,9 @@ class UQSpec:
                 f"n_samples must be a power of two with sampling = 'sobol'; got {self.n_samples}"
             )
         check_int("seed", self.seed, 0)
+        # The samples, their outputs and (for Saltelli's Sobol' estimate) N (d + 2) evaluations are held at once.
+        saltelli = len(self.parameters) + 2 if self.sobol is not None and self.sobol.enabled else 1
+        check_table(f"n_samples = {self.n_samples}", self.n_samples * saltelli, len(self.parameters) + len(OUTPUTS))
         _check_number("confidence", self.confidence)
         check_range("confidence", self.confidence, 0.0, 1.0, closed="neither")
         if self.rotor_mass_per_bearing is not None:
@@ -450,7 +460,7 @@ def spec_from_dict(data: Mapping[str, Any], base_dir: str | Path | None = None) 
         check_keys("[correlation]", corr, ("parameters", "matrix"))
         if "parameters" not in corr or "matrix" not in corr:
             raise InvalidParameterError("[correlation] needs parameters and matrix")
-        correlation = Correlation(parameters=tuple(corr["parameters"]), matrix=np.asarray(corr["matrix"]))
+        correlation = Correlation(parameters=tuple(corr["parameters"]), matrix=corr["matrix"])
 
     ev = _table(data, "evaluator")
     check_keys("[evaluator]", ev, ("kind", "model", "allow_outside", "workers", "scheduler"))

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..errors import InvalidParameterError
+from ..errors import InvalidParameterError, StudyError
 from .evaluators import Evaluation, SurrogateEvaluator, make_evaluator
 from .export import RossExport, ross_export, save_ross_export
 from .montecarlo import OutputStatistics, Probability, output_statistics
@@ -167,6 +167,11 @@ def run_uq(
     """
     t_start = time.perf_counter()
     timings: dict[str, float] = {}
+    track = spec.tracking.enabled if tracking is None else tracking
+    if track:
+        from .. import tracking as tracking_module
+
+        tracking_module.check_store(tracking_uri or spec.tracking.uri)  # before any sample is evaluated
     if evaluator is None:
         evaluator = make_evaluator(
             spec,
@@ -191,7 +196,15 @@ def run_uq(
         names = list(outputs.columns)
     valid = ~evaluation.failed
     if evaluation.n_failed:
-        notes.append(f"{evaluation.n_failed} of {len(samples)} samples failed and are left out of the statistics")
+        common = commonest_reasons(evaluation)
+        if not valid.any():
+            raise StudyError(
+                f"all {len(samples)} samples failed, so the study has no statistics; commonest reasons: {common}"
+            )
+        notes.append(
+            f"{evaluation.n_failed} of {len(samples)} samples failed and are left out of the statistics "
+            f"(commonest reasons: {common})"
+        )
     if evaluation.n_outside:
         notes.append(
             f"{evaluation.n_outside} of {len(samples)} samples lie outside the surrogate's training box "
@@ -234,7 +247,6 @@ def run_uq(
         wall_time=time.perf_counter() - t_start,
         timings=timings,
     )
-    track = spec.tracking.enabled if tracking is None else tracking
     if outdir is not None or track:
         folder = Path(outdir) if outdir is not None else Path(tempfile.mkdtemp(prefix="hydrobearing-uq-"))
         write_report(result, folder)
@@ -245,6 +257,22 @@ def run_uq(
             # The summary on disk carries the run id too.
             (folder / "summary.json").write_text(json.dumps(_jsonable(result.summary()), indent=1))
     return result
+
+
+#: Failure reasons quoted in a study's notes and errors, most frequent first.
+_REASONS_SHOWN = 3
+
+
+def commonest_reasons(evaluation: Evaluation) -> str:
+    """``"12 × LoadCapacityError: …; 3 × not converged: …"``: the most frequent failure reasons of a batch."""
+    from collections import Counter
+
+    counts = Counter(r.split(":", 1)[0] for r, f in zip(evaluation.reasons, evaluation.failed, strict=True) if f)
+    examples: dict[str, str] = {}
+    for r, f in zip(evaluation.reasons, evaluation.failed, strict=True):
+        if f:
+            examples.setdefault(r.split(":", 1)[0], " ".join(r.split())[:160])
+    return "; ".join(f"{n} × {examples[kind]}" for kind, n in counts.most_common(_REASONS_SHOWN))
 
 
 def _sobol(
