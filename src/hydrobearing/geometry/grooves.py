@@ -50,34 +50,106 @@ class Groove:
         return np.abs(d) <= 0.5 * self.width + 1e-12
 
 
-def groove_pressure(
-    grooves: Sequence[Groove], theta: np.ndarray, z: np.ndarray, length: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Mask (n_theta, n_z) of the grid nodes held by a groove and the pressure there (Pa, 0 elsewhere).
+#: A node closer to a groove edge than this fraction of the grid spacing is taken as inside the groove. The
+#: edge then moves by at most this fraction of a spacing (an error far below the O(Δθ²) discretization error
+#: at any grid accepted), and the edge coupling 1/s of the ghost-point stencil stays below 1/EDGE_SNAP, so
+#: the matrix stays well conditioned.
+EDGE_SNAP = 1e-3
 
-    Raises when a groove is narrower than the grid spacing (its effect would depend on the grid, not on its
-    width), when it covers no interior plane, or when grooves overlap.
+
+@dataclass(frozen=True, eq=False)
+class GrooveCoverage:
+    """Where the grooves hold the pressure on a grid, and where their edges lie between the nodes.
+
+    mask : (n_theta, n_z) bool — nodes held at a groove's pressure; pressure : (n_theta, n_z) Pa (0 elsewhere)
+    theta_edge : (n_theta, n_z) — on the θ-segment from node (j, i) to (j + 1, i), the position of a groove edge
+        as a fraction t in (0, 1) of Δθ from node j; NaN where no edge crosses the segment
+    z_edge : (n_theta, n_z − 1) — likewise on the z-segment from (j, i) to (j, i + 1), a fraction of Δz
+
+    An edge segment joins a groove node to a free node. The discrete equation of the free node couples to the
+    groove pressure at the edge's true position (a ghost-point Dirichlet condition, :mod:`hydrobearing.
+    reynolds.assembly`), and the force quadrature integrates the piecewise-linear field through the edge
+    point (:mod:`hydrobearing.reynolds.quadrature`): so the groove's effective width no longer jumps with the
+    grid, and the coefficients converge at second order instead of oscillating with the edge's place in a cell.
+    """
+
+    mask: np.ndarray
+    pressure: np.ndarray
+    theta_edge: np.ndarray
+    z_edge: np.ndarray
+
+
+def groove_coverage(grooves: Sequence[Groove], theta: np.ndarray, z: np.ndarray, length: float) -> GrooveCoverage:
+    """The :class:`GrooveCoverage` of ``grooves`` on the uniform periodic θ nodes ``theta`` (rad) and the axial
+    nodes ``z`` (m, both end planes included).
+
+    Raises when a groove is narrower than the grid spacing (it would hold no node, and its two edges would
+    fall in one cell), when it covers no interior plane, or when grooves overlap.
     """
     theta = np.asarray(theta, float)
     z = np.asarray(z, float)
-    spacing = 2 * math.pi / theta.size
-    mask = np.zeros((theta.size, z.size), bool)
-    value = np.zeros((theta.size, z.size))
+    n_t, n_z = theta.size, z.size
+    spacing = 2 * math.pi / n_t
+    dz = float(z[1] - z[0])
+    mask = np.zeros((n_t, n_z), bool)
+    value = np.zeros((n_t, n_z))
+    theta_edge = np.full((n_t, n_z), np.nan)
+    z_edge = np.full((n_t, n_z - 1), np.nan)
     for k, g in enumerate(grooves):
         if g.width < spacing * (1 - 1e-9):
             raise InvalidParameterError(
                 f"groove {k} width must be at least the grid spacing {spacing:.4g} rad "
                 f"({math.degrees(spacing):.3g} deg); got {g.width!r} rad — refine n_theta or widen the groove"
             )
-        axial = g.covers_axially(z, length)
-        axial[[0, -1]] = False  # the end planes keep p_in / p_out
-        if not axial.any():
+        # Signed offsets from the groove, in spacings: inside where |offset| <= half-width (+ the snap).
+        d_theta = np.angle(np.exp(1j * (theta - g.angle))) / spacing  # wrapped to (-π, π]
+        half_theta = 0.5 * g.width / spacing
+        in_theta = np.abs(d_theta) <= half_theta + EDGE_SNAP
+        d_z = (z - 0.5 * length) / dz
+        half_z = 0.5 * g.axial_fraction * length / dz
+        in_z = np.abs(d_z) <= half_z + EDGE_SNAP
+        in_z[[0, -1]] = False  # the end planes keep p_in / p_out
+        if not in_z.any():
             raise InvalidParameterError(
                 f"groove {k} axial_fraction must cover at least one interior plane; got {g.axial_fraction!r}"
             )
-        m = g.covers(theta)[:, None] & axial[None, :]
+        m = in_theta[:, None] & in_z[None, :]
         if (mask & m).any():
             raise InvalidParameterError(f"grooves must not overlap; groove {k} overlaps an earlier one")
         mask |= m
         value[m] = g.pressure
-    return mask, value
+        # θ-segments j -> j+1 with exactly one end in the groove; the edge is half_theta from the centre.
+        # The clips only absorb the snap: the free end of a segment stays at least EDGE_SNAP from the edge.
+        east = np.roll(in_theta, -1)
+        enter = ~in_theta & east  # the lower edge (offset -half_theta) lies between node j and j+1
+        leave = in_theta & ~east  # the upper edge (offset +half_theta) lies between node j and j+1
+        t = np.full(n_t, np.nan)
+        t[enter] = np.clip(-half_theta - d_theta[enter], EDGE_SNAP, 1.0)
+        t[leave] = np.clip(half_theta - d_theta[leave], 0.0, 1.0 - EDGE_SNAP)
+        rows = np.flatnonzero(enter | leave)
+        theta_edge[np.ix_(rows, np.flatnonzero(in_z))] = t[rows, None]
+        # z-segments i -> i+1, interior only (a segment to an end plane joins two prescribed nodes or none).
+        north = in_z[1:]
+        south = in_z[:-1]
+        enter_z = ~south & north
+        leave_z = south & ~north
+        enter_z[0] = leave_z[-1] = False
+        tz = np.full(n_z - 1, np.nan)
+        tz[enter_z] = np.clip(-half_z - d_z[:-1][enter_z], EDGE_SNAP, 1.0)
+        tz[leave_z] = np.clip(half_z - d_z[:-1][leave_z], 0.0, 1.0 - EDGE_SNAP)
+        cols = np.flatnonzero(enter_z | leave_z)
+        z_edge[np.ix_(np.flatnonzero(in_theta), cols)] = tz[None, cols]
+    for a in (mask, value, theta_edge, z_edge):
+        a.setflags(write=False)
+    return GrooveCoverage(mask, value, theta_edge, z_edge)
+
+
+def groove_pressure(
+    grooves: Sequence[Groove], theta: np.ndarray, z: np.ndarray, length: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Mask (n_theta, n_z) of the grid nodes held by a groove and the pressure there (Pa, 0 elsewhere).
+
+    See :func:`groove_coverage` (which also locates the edges) for what is refused.
+    """
+    cover = groove_coverage(grooves, theta, z, length)
+    return cover.mask, cover.pressure

@@ -40,6 +40,8 @@ class FilmOperator:
     rhs_couette, rhs_fixed, rhs_squeeze_x, rhs_squeeze_y : (n_free,) — right-hand-side parts; the squeeze parts
         are per unit velocity (s/m · Pa-equation units)
     film_thickness : (n_theta, n_z) m at the nodes; stator_surface, rotor_surface likewise
+    theta_edge : (n_theta, n_z) or None — groove edges inside the θ-segments (see
+        :class:`~hydrobearing.geometry.grooves.GrooveCoverage`), for the force quadrature; None without grooves
     """
 
     grid: Grid
@@ -53,10 +55,16 @@ class FilmOperator:
     film_thickness: np.ndarray
     stator_surface: np.ndarray
     rotor_surface: np.ndarray
+    theta_edge: np.ndarray | None = None
 
     @property
     def n_free(self) -> int:
         return self.matrix.shape[0]
+
+    @property
+    def prescribed(self) -> np.ndarray:
+        """(n_theta, n_z) bool: nodes whose pressure is prescribed (end planes, grooves)."""
+        return (self.free < 0).reshape(self.grid.shape)
 
     def rhs(self, velocity: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
         """Right-hand side for a rotor-centre velocity (ẋ, ẏ), m/s."""
@@ -145,7 +153,10 @@ def face_coefficients(
     surface_speed = speed * problem.bearing.rotor_radius
     c0, c1, _ = reynolds_coefficients(ro_t, ri_t, fluid.viscosity, surface_speed, options.film)
     _, _, c2 = reynolds_coefficients(ro_z, ri_z, fluid.viscosity, 0.0, options.film)
-    return FaceCoefficients(-c1 / grid.dtheta**2, -c2 / grid.dz**2, c0, ri_t)
+    # Groove edges within the cell: the conductance to a groove node is divided by the edge fraction s
+    # (ghost-point condition, :class:`~hydrobearing.reynolds.problem.StencilPattern`).
+    pat = problem.pattern
+    return FaceCoefficients(-c1 / grid.dtheta**2 * pat.theta_scale, -c2 / grid.dz**2 * pat.z_scale, c0, ri_t)
 
 
 def stencil_residual(
@@ -222,4 +233,4 @@ def assemble(problem: FilmProblem, state: RotorState, speed: float) -> FilmOpera
     )
     for a in arrays.values():
         a.setflags(write=False)
-    return FilmOperator(grid=grid, matrix=matrix, **arrays)
+    return FilmOperator(grid=grid, matrix=matrix, theta_edge=pat.theta_edge, **arrays)

@@ -78,7 +78,9 @@ def force_sensitivity(solution: PressureSolution, velocity: bool = True) -> Forc
         grid.theta[:, None], grid.z_half[None, :], pos, bearing.rotor_radius, bearing.length
     )
     base = solution.raw_pressure
-    gradient = load_force_gradient(base - solution.options.p_cav, grid, bearing.rotor_radius)
+    gradient = load_force_gradient(
+        base - solution.options.p_cav, grid, bearing.rotor_radius, op.theta_edge, op.prescribed
+    )
     unknown = op.free >= 0
     dfdq = np.empty((2, 2))
     for k in range(2):

@@ -59,7 +59,8 @@ class FilmLoads:
 def film_force(solution: PressureSolution) -> np.ndarray:
     """Film force (fx, fy) on the rotor, N."""
     q = solution.raw_pressure - solution.options.p_cav
-    return load_force(q, solution.grid, solution.bearing.rotor_radius)
+    op = solution.operator
+    return load_force(q, solution.grid, solution.bearing.rotor_radius, op.theta_edge, op.prescribed)
 
 
 def film_loads(solution: PressureSolution) -> FilmLoads:

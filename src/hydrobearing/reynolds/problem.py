@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import InvalidParameterError
 from ..geometry.bearing import Bearing
-from ..geometry.grooves import groove_pressure
+from ..geometry.grooves import groove_coverage
 from .cavitation import CavitationModel
 from .fluid import Fluid
 from .grid import Grid
@@ -39,6 +39,14 @@ class StencilPattern:
     neighbours, which neighbour couplings stay in the matrix, and the CSC structure with the permutation that
     puts the COO values (diagonal, then the kept couplings) into CSC order — so assembling a new position only
     computes values and scatters them, with no sorting.
+
+    Groove edges (ghost-point Dirichlet condition, Gibou, Fedkiw, Cheng & Kang, J. Comput. Phys. 176, 2002):
+    a free node whose neighbour lies in a groove couples to the groove pressure at the edge's true position,
+    a fraction s in (0, 1] of the spacing away, through the linear ghost value p_g + (p_j − p_g)(s − 1)/s at
+    the neighbour — i.e. its conductance on that segment is divided by s. Only couplings to prescribed nodes
+    change, so the matrix stays symmetric and an M-matrix; the scheme is second order in the solution (first
+    order locally at the edge rows only), and the edge position enters continuously instead of by whole nodes.
+    ``theta_scale`` (n_theta, n_z) and ``z_scale`` (n_theta, n_z − 1) hold 1/s on the edge segments, 1 elsewhere.
     """
 
     free: np.ndarray  # (n_nodes,) unknown index or −1
@@ -52,10 +60,20 @@ class StencilPattern:
     indices: np.ndarray
     indptr: np.ndarray
     rows4: np.ndarray  # (4 n_rows,) the row of each coupling
+    theta_scale: np.ndarray
+    z_scale: np.ndarray
+    theta_edge: np.ndarray | None  # groove edge position on each θ-segment (GrooveCoverage.theta_edge) or None
 
     @property
     def n_free(self) -> int:
         return int(self.j.size)
+
+
+def _edge_scale(t: np.ndarray, groove_at_start: np.ndarray) -> np.ndarray:
+    """1/s per segment, s the fraction of the spacing between the segment's free node and the groove edge at
+    position t (from the segment's start); 1 where no edge crosses the segment."""
+    s = np.where(groove_at_start, 1.0 - t, t)
+    return np.where(np.isnan(t), 1.0, 1.0 / np.where(np.isnan(t), 1.0, s))
 
 
 def stencil_pattern(grid: Grid, grooves: tuple, p_in: float, p_out: float) -> StencilPattern:
@@ -66,10 +84,14 @@ def stencil_pattern(grid: Grid, grooves: tuple, p_in: float, p_out: float) -> St
     fixed[:, -1] = p_out
     is_fixed = np.zeros((n_t, n_z), bool)
     is_fixed[:, [0, -1]] = True
+    theta_scale, z_scale, theta_edge = np.ones((n_t, n_z)), np.ones((n_t, n_z - 1)), None
     if grooves:
-        g_mask, g_value = groove_pressure(grooves, grid.theta, grid.z, grid.length)
-        is_fixed |= g_mask
-        fixed[g_mask] = g_value[g_mask]
+        cover = groove_coverage(grooves, grid.theta, grid.z, grid.length)
+        is_fixed |= cover.mask
+        fixed[cover.mask] = cover.pressure[cover.mask]
+        theta_scale = _edge_scale(cover.theta_edge, cover.mask)
+        z_scale = _edge_scale(cover.z_edge, cover.mask[:, :-1])
+        theta_edge = cover.theta_edge
     free = np.full(n_t * n_z, -1, dtype=np.int64)
     unknown = ~is_fixed.ravel()
     n_free = int(unknown.sum())
@@ -89,9 +111,12 @@ def stencil_pattern(grid: Grid, grooves: tuple, p_in: float, p_out: float) -> St
     order = np.lexsort((coo_rows, coo_cols))  # CSC: by column, then row
     indices = coo_rows[order]
     indptr = np.searchsorted(coo_cols[order], np.arange(n_free + 1))
-    pattern = StencilPattern(free, fixed, j_r, i_r, west, nbrs, in_matrix, order, indices, indptr, rows4)
+    pattern = StencilPattern(
+        free, fixed, j_r, i_r, west, nbrs, in_matrix, order, indices, indptr, rows4, theta_scale, z_scale, theta_edge
+    )
     for name in pattern.__dataclass_fields__:
-        getattr(pattern, name).setflags(write=False)
+        if getattr(pattern, name) is not None:
+            getattr(pattern, name).setflags(write=False)
     return pattern
 
 

@@ -9,6 +9,12 @@ piecewise-linear interpolants in θ of (p − p_cav) and of the weight, over the
 interpolant is positive (the crossing located by linear interpolation), then by the trapezoid rule in z.
 The result is second order and continuously differentiable in the nodal pressures, and its gradient is
 available in closed form for the linearized problems.
+
+A θ-segment crossed by a groove edge (``theta_edge``, :class:`~hydrobearing.geometry.grooves.GrooveCoverage`)
+is integrated as two pieces: the field is linear from the free node to the groove pressure at the edge's
+true position, then constant across the groove. Interpolating straight from the free node to the first
+groove node would count a strip of up to one cell that depends on where the edge falls in the cell: still
+O(Δθ²), but an error that jumps with the grid instead of shrinking smoothly.
 """
 
 from __future__ import annotations
@@ -24,39 +30,63 @@ def _segments(q: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.
     q : (n_theta, n_z); c : weights (k, n_theta, n_z) — several weights share the segment geometry.
     Returns arrays (k, n_theta, n_z): value, ∂/∂q_j, ∂/∂q_{j+1}.
     """
-    q0, q1 = q, np.roll(q, -1, axis=0)
     c0 = np.broadcast_to(c, (c.shape[0], *q.shape))
-    c1 = np.roll(c0, -1, axis=1)
+    return _piece(q, np.roll(q, -1, axis=0), c0, np.roll(c0, -1, axis=1))
+
+
+def _piece(q0: np.ndarray, q1: np.ndarray, c0: np.ndarray, c1: np.ndarray):
+    """∫₀¹ max(ℓ_q, 0) ℓ_c ds for the linear interpolants ℓ of (q0, q1) and (c0, c1), any signs, and its
+    partials in q0, q1. q: any shape S; c: (k, *S). Returns (value, d0, d1), each (k, *S)."""
     both = (q0 >= 0) & (q1 >= 0)
     val = np.where(both, (2 * q0 * c0 + q0 * c1 + q1 * c0 + 2 * q1 * c1) / 6.0, 0.0)
     d0 = np.where(both, (2 * c0 + c1) / 6.0, 0.0)
     d1 = np.where(both, (c0 + 2 * c1) / 6.0, 0.0)
-    # Segments crossing zero are few (about two per axial line): handled by index.
-    # q0 > 0 > q1: positive on [0, u], u = q0 / (q0 − q1); ∫ q0 (1 − s/u)(c0 + dc s) ds = q0 (u c0/2 + dc u²/6).
-    j, i = np.nonzero((q0 > 0) & (q1 < 0))
-    if j.size:
-        a, b = q0[j, i], q1[j, i]
-        w0, w1 = c0[:, j, i], c1[:, j, i]
+    # Segments crossing zero are few (about two per axial line). q0 > 0 > q1: positive on [0, u],
+    # u = q0 / (q0 − q1); ∫ q0 (1 − s/u)(c0 + dc s) ds = q0 (u c0/2 + dc u²/6). q0 < 0 < q1 is its mirror image
+    # (s -> 1 − s, ends swapped).
+    for down in (True, False):
+        sel = (q0 > 0) & (q1 < 0) if down else (q0 < 0) & (q1 > 0)
+        if not sel.any():
+            continue
+        a, b = (q0[sel], q1[sel]) if down else (q1[sel], q0[sel])
+        w0, w1 = (c0[:, sel], c1[:, sel]) if down else (c1[:, sel], c0[:, sel])
         den = a - b
         u = a / den
         dc = w1 - w0
         g = w0 / 2 + dc * u / 3
-        val[:, j, i] = a * (u * w0 / 2 + dc * u**2 / 6)
-        d0[:, j, i] = u * w0 / 2 + dc * u**2 / 6 + a * g * (-b / den**2)
-        d1[:, j, i] = a * g * (a / den**2)
-    # q0 < 0 < q1: the mirror image, positive on [1 − v, 1], v = q1 / (q1 − q0).
-    j, i = np.nonzero((q0 < 0) & (q1 > 0))
-    if j.size:
-        a, b = q0[j, i], q1[j, i]
-        w0, w1 = c0[:, j, i], c1[:, j, i]
-        den = b - a
-        v = b / den
-        dc = w1 - w0
-        g = w1 / 2 - dc * v / 3
-        val[:, j, i] = b * (v * w1 / 2 - dc * v**2 / 6)
-        d1[:, j, i] = v * w1 / 2 - dc * v**2 / 6 + b * g * (-a / den**2)
-        d0[:, j, i] = b * g * (b / den**2)
+        v = a * (u * w0 / 2 + dc * u**2 / 6)
+        da = u * w0 / 2 + dc * u**2 / 6 + a * g * (-b / den**2)
+        db = a * g * (a / den**2)
+        val[:, sel] = v
+        if down:
+            d0[:, sel], d1[:, sel] = da, db
+        else:
+            d0[:, sel], d1[:, sel] = db, da
     return val, d0, d1
+
+
+def _cut_segments(q, c, theta_edge, held, val, d0, d1) -> None:
+    """Replace, in place, the integrals of the θ-segments crossed by a groove edge (see the module docstring).
+
+    ``held`` (n_theta, n_z) bool marks the groove nodes; the field at the edge is the groove node's value.
+    """
+    j, i = np.nonzero(~np.isnan(theta_edge))
+    if not j.size:
+        return
+    n_t = q.shape[0]
+    j1 = (j + 1) % n_t
+    t = theta_edge[j, i]
+    qa, qb = q[j, i], q[j1, i]
+    ca, cb = c[:, j, i], c[:, j1, i]
+    c_edge = ca + t * (cb - ca)
+    groove_at_end = held[j1, i]
+    q_edge = np.where(groove_at_end, qb, qa)
+    v1, a1, e1 = _piece(qa, q_edge, ca, c_edge)  # on [0, t], scaled by t
+    v2, e2, b2 = _piece(q_edge, qb, c_edge, cb)  # on [t, 1], scaled by 1 − t
+    val[:, j, i] = t * v1 + (1 - t) * v2
+    through_edge = t * e1 + (1 - t) * e2  # ∂/∂q_edge; q_edge is qb or qa
+    d0[:, j, i] = t * a1 + np.where(groove_at_end, 0.0, through_edge)
+    d1[:, j, i] = (1 - t) * b2 + np.where(groove_at_end, through_edge, 0.0)
 
 
 def _weights(grid: Grid) -> np.ndarray:
@@ -64,14 +94,40 @@ def _weights(grid: Grid) -> np.ndarray:
     return np.stack([np.cos(grid.theta), np.sin(grid.theta)])[:, :, None]
 
 
-def load_force(q: np.ndarray, grid: Grid, rotor_radius: float) -> np.ndarray:
-    """Film force (fx, fy) = −R_i ∫∫ max(q, 0) (cos θ, sin θ) dθ dz, N, for q = p − p_cav (n_theta, n_z)."""
-    val, _, _ = _segments(np.asarray(q, float), _weights(grid))
+def _integrals(q, grid, theta_edge, held):
+    q = np.asarray(q, float)
+    c = _weights(grid)
+    val, d0, d1 = _segments(q, c)
+    if theta_edge is not None:
+        _cut_segments(q, np.broadcast_to(c, (c.shape[0], *q.shape)), theta_edge, held, val, d0, d1)
+    return val, d0, d1
+
+
+def load_force(
+    q: np.ndarray,
+    grid: Grid,
+    rotor_radius: float,
+    theta_edge: np.ndarray | None = None,
+    held: np.ndarray | None = None,
+) -> np.ndarray:
+    """Film force (fx, fy) = −R_i ∫∫ max(q, 0) (cos θ, sin θ) dθ dz, N, for q = p − p_cav (n_theta, n_z).
+
+    ``theta_edge`` (groove edges in the θ-segments, :attr:`FilmOperator.theta_edge`) and ``held`` (bool
+    (n_theta, n_z), the groove nodes) place the groove edges within their cells; without them the field is
+    interpolated node to node.
+    """
+    val, _, _ = _integrals(q, grid, theta_edge, held)
     return -rotor_radius * (val.sum(axis=1) @ grid.z_weights) * grid.dtheta
 
 
-def load_force_gradient(q: np.ndarray, grid: Grid, rotor_radius: float) -> np.ndarray:
-    """∂(fx, fy)/∂q, shape (2, n_theta, n_z), N/Pa."""
-    _, d0, d1 = _segments(np.asarray(q, float), _weights(grid))
+def load_force_gradient(
+    q: np.ndarray,
+    grid: Grid,
+    rotor_radius: float,
+    theta_edge: np.ndarray | None = None,
+    held: np.ndarray | None = None,
+) -> np.ndarray:
+    """∂(fx, fy)/∂q, shape (2, n_theta, n_z), N/Pa (arguments as :func:`load_force`)."""
+    _, d0, d1 = _integrals(q, grid, theta_edge, held)
     # Node j receives d0 of segment j and d1 of segment j−1.
     return -rotor_radius * (d0 + np.roll(d1, 1, axis=-2)) * grid.z_weights * grid.dtheta
