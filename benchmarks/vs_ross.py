@@ -108,9 +108,11 @@ def ross_worker(meshes: list[list[int]], repeats: int, out: str) -> None:
             total_ez_film=n_z,
         )
 
+    print(f"  ROSS imported in {import_s:.1f} s; compiling its numba kernels ...", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
     sample(*meshes[0])  # compiles the numba kernels
     compile_s = time.perf_counter() - t0
+    print(f"  ROSS compiled in {compile_s:.1f} s", file=sys.stderr, flush=True)
     rows = []
     for index, (n_theta, n_z) in enumerate(meshes):
         best, b = math.inf, None
@@ -201,12 +203,15 @@ def run_ross(exe: str, meshes, repeats: int) -> dict:
             str(repeats),
             str(out),
         ]
-        proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-        for line in proc.stderr.splitlines():
-            if line.startswith("  ROSS "):
-                print(line, flush=True)
+        # Stream ROSS's progress lines as they come (its numba compile alone takes minutes on a busy machine).
+        with subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True) as proc:
+            tail = []
+            for line in proc.stderr:
+                if line.startswith("  ROSS "):
+                    print(line.rstrip(), flush=True)
+                tail = [*tail, line][-40:]
         if proc.returncode != 0:
-            raise RuntimeError(f"ROSS run failed:\n{proc.stderr[-2000:]}")
+            raise RuntimeError("ROSS run failed:\n" + "".join(tail))
         return json.loads(out.read_text())
 
 
