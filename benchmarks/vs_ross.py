@@ -29,7 +29,9 @@ which is timed once and reported apart. Errors are against each engine's own fin
 term against the largest |K| entry, each C term against the largest |C|), ε relative, φ in degrees; the two
 finest answers are also compared with each other, which checks that both solve the same bearing. The speed
 ratio divides ROSS's time at its default mesh (40 × 20 per pad) by hydrobearing's at the coarsest of its grids
-from which on every listed grid is within 1 % matrix-wise — provided ROSS's default mesh is itself within 1 %.
+from which on every listed grid is within 1 % matrix-wise — provided ROSS's default mesh is itself within 1 %;
+a second line does the same at the accuracy ROSS's default mesh actually reaches. Every grid between the
+coarsest and the finest is listed, so that a grid that happens to land close is not picked alone.
 """
 
 from __future__ import annotations
@@ -61,7 +63,7 @@ SPEED = 261.8
 GAP_DEG = 12.0  # the two p = 0 gaps between the lobes, centred at 0° and 180°
 ROSS_VERSION = "3.1.0"
 
-HB_GRIDS = ((64, 16), (96, 24), (128, 32), (160, 40), (192, 48), (256, 64))
+HB_GRIDS = ((48, 12), (64, 16), (80, 20), (96, 24), (128, 32), (160, 40), (192, 48), (256, 64))
 HB_REFERENCE = (512, 128)
 ROSS_MESHES = ((20, 10), (40, 20), (60, 30), (80, 40))
 ROSS_REFERENCE = (160, 80)
@@ -399,6 +401,14 @@ def main() -> None:
                 f"hydrobearing within {ACCURACY:.0%} from {ours['mesh'][0]}x{ours['mesh'][1]} on: "
                 f"{ours['seconds'] * 1e3:.1f} ms per sample -> {ratio:.1f}x faster than ROSS at its default mesh "
                 f"(goal >= 10x: {'met' if ratio >= 10 and default['err'] < ACCURACY else 'NOT met'})"
+            )
+        # The stricter reading: hydrobearing at least as accurate as ROSS's default mesh actually is.
+        matched = coarsest_within(hb, default["err"])
+        if matched is not None:
+            print(
+                f"at ROSS's own default accuracy ({default['err'] * 100:.2f} %): hydrobearing from "
+                f"{matched['mesh'][0]}x{matched['mesh'][1]} on, {matched['seconds'] * 1e3:.1f} ms per sample -> "
+                f"{default['seconds'] / matched['seconds']:.1f}x"
             )
     paper_cases_table(args.quick)
     print()
