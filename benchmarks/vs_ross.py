@@ -229,14 +229,17 @@ def lemon_case():
 
 
 def hb_sample(bearing, fluid, grid, speed, load, options):
-    """One cold-start sample; returns (seconds, quantities (10,), factorizations)."""
+    """One cold-start sample (the film problem built, equilibrium, K, C); returns (seconds, quantities (10,),
+    factorizations)."""
     import numpy as np
 
     from hydrobearing.dynamics.coefficients import dynamic_coefficients
     from hydrobearing.dynamics.equilibrium import find_equilibrium
+    from hydrobearing.reynolds.problem import FilmProblem
 
     t0 = time.perf_counter()
-    eq = find_equilibrium(bearing, fluid, grid, speed, load, options=options)
+    # The problem is part of the sample: a dataset row is a new case (another bearing, grid or model).
+    eq = find_equilibrium(FilmProblem(bearing, fluid, grid, options), speed, load)
     kc = dynamic_coefficients(eq.solution)
     seconds = time.perf_counter() - t0
     if not eq.converged:
