@@ -11,7 +11,7 @@ from scipy import integrate
 from hydrobearing.dynamics import analytic as an
 from hydrobearing.errors import ContactError, InvalidParameterError, LoadCapacityError
 
-# Friswell et al., Dynamics of Rotating Machines, example 5.5.1 (CONVENTIONS.md).
+# Friswell et al., Dynamics of Rotating Machines, example 5.5.1 (docs/conventions.md).
 FRISWELL = {
     "radius": 0.05,
     "clearance": 1e-4,
@@ -101,7 +101,7 @@ def test_coefficients_equal_finite_differences_of_the_force(eps):
     k, damping = an.short_bearing_coefficients(eq["eccentricity_ratio"], load, c, omega)
     assert np.abs(k_fd - k).max() < FD_TOL * np.abs(k).max()
     assert np.abs(c_fd - damping).max() < FD_TOL * np.abs(damping).max()
-    # The sign pattern of a plain bearing (CONVENTIONS.md, Friswell section 5.5).
+    # The sign pattern of a plain bearing (docs/conventions.md, Friswell section 5.5).
     assert k[0, 0] > 0 and k[1, 1] > 0 and k[1, 0] < 0
     # K_xy = pi a h0 (pi^2 (1 - eps^2)^2 - 16 eps^4) / (eps s) changes sign at eps^2 = pi / (pi + 4).
     assert np.sign(k[0, 1]) == np.sign(math.pi * (1 - eps**2) - 4 * eps**2)

@@ -137,7 +137,7 @@ def test_examples_cover_the_paper_table():
         "friswell-5.5.1.toml",
     ):
         assert expected in names
-    # Spot checks of the transcription against CONVENTIONS.md's table.
+    # Spot checks of the transcription against docs/conventions.md's table.
     short = load_case(EXAMPLES_DIR / "short-bearing.toml")
     assert short.bearing.rotor_radius == pytest.approx(0.2)
     assert short.bearing.slenderness == pytest.approx(1 / 8)

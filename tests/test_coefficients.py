@@ -21,7 +21,7 @@ CAVITATION = ("gumbel", "reynolds")
 #: ≤ 0.32 %, the finite-L/D correction (it falls with L/D below).
 OCVIRK_TOL = 0.01
 #: Least-squares amplitude used for the method comparison, as a fraction of the clearance: the library
-#: default (README, "Equilibrium and dynamic coefficients"). With Reynolds cavitation the finite-amplitude fit
+#: default (docs/equilibrium-coefficients.md). With Reynolds cavitation the finite-amplitude fit
 #: sees film-rupture nodes switching on and off; at 96 × 24 the elliptical case agrees to 4.4 % at 1e-2,
 #: 0.57 % at 1e-3, 0.34 % at 1e-4 and exactly (no node switches) at 3e-5. Gumbel cavitation is smooth: 1e-3
 #: already gives < 0.01 %.
@@ -85,7 +85,7 @@ def test_ocvirk_limit_coefficients():
 
 
 def test_ocvirk_coefficient_error_falls_with_slenderness():
-    """The largest coefficient error falls from L/D = 0.3 (several percent, CONVENTIONS.md) to 1/8 to 1/16."""
+    """The largest coefficient error falls from L/D = 0.3 (several percent, docs/conventions.md) to 1/8 to 1/16."""
     worst = [max(e.max() for e in ocvirk_coefficient_errors(s)) for s in (0.3, 1 / 8, 1 / 16)]
     assert worst[0] > worst[1] > worst[2]
     assert worst[0] > 0.03

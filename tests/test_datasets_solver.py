@@ -2,7 +2,7 @@
 
 The machinery (chunks, lock, failures) is tested with a synthetic evaluator in ``test_datasets.py``;
 here each stored row is checked against an independent direct call of the solver on the same inputs,
-and against the definitions of the dimensionless groups (CONVENTIONS.md).
+and against the definitions of the dimensionless groups (docs/conventions.md).
 """
 
 from __future__ import annotations

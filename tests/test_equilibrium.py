@@ -82,7 +82,7 @@ def test_ocvirk_error_falls_with_slenderness():
     """The finite-length correction is O((L/D)²): the ε error shrinks from L/D = 0.3 to 1/8 to 1/16."""
     errors = [ocvirk_errors(s)[0] for s in (0.3, 1 / 8, 1 / 16)]
     assert errors[0] > errors[1] > errors[2]
-    assert errors[0] > 0.02  # at L/D = 0.3 the finite bearing differs by several percent (CONVENTIONS.md)
+    assert errors[0] > 0.02  # at L/D = 0.3 the finite bearing differs by several percent (docs/conventions.md)
 
 
 def _paper_cases():
@@ -106,7 +106,7 @@ def test_equilibrium_balances_load(name, cavitation):
     assert np.linalg.norm(force - np.array([0.0, case.load])) / case.load <= RESIDUAL_GOAL
     assert eq.solution.film_thickness.min() > MIN_FILM_FRACTION * case.bearing.clearance
     assert eq.pressure_solves <= MAX_PRESSURE_SOLVES
-    # A counter-clockwise rotor under a downward load is displaced towards +x (CONVENTIONS.md); a plain or
+    # A counter-clockwise rotor under a downward load is displaced towards +x (docs/conventions.md); a plain or
     # worn bore holds it below the centre, the preloaded lower lobe of the elliptical one lifts it to y ≈ 0.
     assert eq.position[0] > 0
     if name != "elliptical":

@@ -23,7 +23,7 @@ MU, SPEED = 0.05449, 3.7  # Pa s, m/s
 
 
 def _printed_formulas(r_o, r_i, mu, surface_speed):
-    """C1, C2, C0 exactly as CONVENTIONS.md prints them, with mpmath numbers (or floats)."""
+    """C1, C2, C0 exactly as docs/conventions.md prints them, with mpmath numbers (or floats)."""
     m = mpmath if isinstance(r_o, mpmath.mpf) else np
     half = mpmath.mpf(1) / 2 if m is mpmath else 0.5
     lo, li, lr = m.log(r_o), m.log(r_i), m.log(r_o / r_i)

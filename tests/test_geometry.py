@@ -1,4 +1,4 @@
-"""Geometry: the stator profiles and the rotor surface against their definitions (CONVENTIONS.md,
+"""Geometry: the stator profiles and the rotor surface against their definitions (docs/conventions.md,
 "Surfaces"), and one test per invalid geometric input, matching the message."""
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ def test_cylindrical_is_a_circle():
 @pytest.mark.parametrize("preload", [0.0, 0.4, 0.8])
 def test_elliptical_lobes_are_circles_about_offset_centres(preload):
     """Each half of the bore is a circle of radius R_o about its lobe centre: the upper half (y > 0) about
-    (0, −ε_p), the lower half about (0, +ε_p) (CONVENTIONS.md). Checked from the distance of the surface
+    (0, −ε_p), the lower half about (0, +ε_p) (docs/conventions.md). Checked from the distance of the surface
     points to the lobe centres, not from the formula."""
     profile = Elliptical(RADIUS, CLEARANCE, preload)
     theta = _theta()

@@ -20,7 +20,7 @@ from hydrobearing.reynolds.options import ModelOptions
 from hydrobearing.reynolds.pressure import solve_pressure
 from hydrobearing.reynolds.problem import FilmProblem
 
-# The paper's elliptical case (CONVENTIONS.md).
+# The paper's elliptical case (docs/conventions.md).
 RADIUS, CLEARANCE, LENGTH, VISCOSITY, SPEED = 0.015, 9e-5, 0.02, 0.05449, 261.8
 FLUID = Fluid(VISCOSITY)
 CLASSICAL = ModelOptions(film="classical", cavitation="gumbel")

@@ -18,7 +18,7 @@ from hydrobearing.reynolds.options import ModelOptions
 from hydrobearing.reynolds.pressure import solve_pressure
 from hydrobearing.reynolds.problem import FilmProblem
 
-# Friswell's example bearing (CONVENTIONS.md), whose length is varied for the short-bearing limit.
+# Friswell's example bearing (docs/conventions.md), whose length is varied for the short-bearing limit.
 SB_RADIUS, SB_CLEARANCE, SB_VISCOSITY, SB_SPEED = 0.05, 1e-4, 0.1, 157.08
 # The paper's elliptical case.
 RADIUS, CLEARANCE, LENGTH, VISCOSITY, SPEED = 0.015, 9e-5, 0.02, 0.05449, 261.8
@@ -73,7 +73,7 @@ def test_short_bearing_pressure_error_falls_with_slenderness():
 
 
 def test_short_bearing_squeeze_pressure():
-    """The squeeze term (CONVENTIONS.md, ∂h/∂t = −ẋ cos θ − ẏ sin θ) against the Ocvirk pressure of a moving
+    """The squeeze term (docs/conventions.md, ∂h/∂t = −ẋ cos θ − ẏ sin θ) against the Ocvirk pressure of a moving
     centre: a wrong sign of either velocity component would make the error O(1)."""
     velocity = (0.3 * SB_CLEARANCE * SB_SPEED, -0.2 * SB_CLEARANCE * SB_SPEED)
     assert _short_pressure_error(SLENDERNESS[-1], velocity) < SHORT_PRESSURE_TOL_FINEST

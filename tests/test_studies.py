@@ -31,7 +31,7 @@ WARM_START_TOL = 1e-7
 #: Linear interpolation of 1 / m_crit between sweep points 100 rad/s apart: m_crit(ω) ~ ω^-2 here, so the
 #: threshold is off by a few percent at most; re-solving at the returned speed must give m_crit = m ± 3 %.
 THRESHOLD_TOL = 0.03
-#: Coarse grid for the study tests (trends only; the figures of the README use the default grid).
+#: Coarse grid for the study tests (trends only; the figures of docs/equilibrium-coefficients.md use the default grid).
 COARSE = (48, 12)
 
 FRISWELL_TOML = """
@@ -222,7 +222,7 @@ def test_paper_trend_comparison(studies):
 
 
 def test_paper_study_cases_are_the_reference_cases():
-    """CONVENTIONS.md reference cases: the worn case uses F = 90 µm (the paper's 9 µm is a typo)."""
+    """docs/conventions.md reference cases: the worn case uses F = 90 µm (the paper's 9 µm is a typo)."""
     case = paper_case("worn", wear_depth=50e-6)
     assert case.bearing.clearance == 9e-5 and case.bearing.stator_radius == 0.015 and case.bearing.length == 0.02
     assert math.isclose(case.bearing.profile.angle, math.radians(10.0))

@@ -59,7 +59,7 @@ def nn_model(frame) -> BearingSurrogate:
 
 # ---------------------------------------------------------------------------- the synthetic reference
 def test_synthetic_matches_friswell_example():
-    # Friswell et al. ex. 5.5.1 (CONVENTIONS.md): ε = 0.2663, K in MN/m, C in kN·s/m, 4 figures printed.
+    # Friswell et al. ex. 5.5.1 (docs/conventions.md): ε = 0.2663, K in MN/m, C in kN·s/m, 4 figures printed.
     eps = short_bearing_eccentricity(525.0, 157.1, 1e-4, radius=0.05, length=0.03, viscosity=0.1)
     assert eps == pytest.approx(0.2663, abs=1e-4)
     k = short_bearing_coefficients(eps, 525.0, 1e-4, 157.1)
@@ -74,7 +74,7 @@ def test_dimensionless_round_trip_and_definitions(frame):
     speed, load_ = ok["speed"].to_numpy(), ok["load"].to_numpy()
     F = np.full(len(ok), CLEARANCE)
     learned = to_learned({n: ok[n].to_numpy() for n in OUTPUTS}, speed, load_, F, True)
-    # K̄ = K F / W and C̄ = C F ω / W (CONVENTIONS.md), against the columns the dataset carries.
+    # K̄ = K F / W and C̄ = C F ω / W (docs/conventions.md), against the columns the dataset carries.
     np.testing.assert_allclose(learned["kxy_bar"], ok["kxy_bar"], rtol=ROUNDTRIP_RTOL)
     np.testing.assert_allclose(learned["cyy_bar"], ok["cyy_bar"], rtol=ROUNDTRIP_RTOL)
     np.testing.assert_allclose(learned["min_film_bar"], ok["min_film"] / CLEARANCE, rtol=ROUNDTRIP_RTOL)

@@ -9,7 +9,7 @@ Layers (each imports only those above it; the physics core never imports the ML 
 - learning: ``surrogates`` (PyTorch network, polynomial chaos), ``tracking`` (MLflow)
 - ``uq`` (Monte Carlo, Sobol); ``commands`` (the command line and the main job)
 
-Frames, signs and formulas: CONVENTIONS.md (summarised in the README).
+Frames, signs and formulas: docs/conventions.md.
 """
 
 from __future__ import annotations

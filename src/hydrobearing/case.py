@@ -318,5 +318,5 @@ def solve_case(source: str | Path | Mapping[str, Any] | Case) -> CaseResult:
 
 
 def run_case(source: str | Path | Mapping[str, Any] | Case) -> dict:
-    """Solve a case and return its JSON-ready result dict (names documented in the README)."""
+    """Solve a case and return its JSON-ready result dict (names documented in docs/solver.md)."""
     return solve_case(source).to_dict()

@@ -22,7 +22,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Solve the Reynolds equation for the case in CASE.toml. With [operation] position the "
         "rotor is held there; with [operation] load the equilibrium is found and K, C are computed there.",
     )
-    parser.add_argument("case", metavar="CASE.toml", help="case file (see the README, section Solver)")
+    parser.add_argument("case", metavar="CASE.toml", help="case file (see docs/solver.md)")
     parser.add_argument("--json", action="store_true", help="print the results as JSON instead of the summary")
     parser.add_argument("--plot", metavar="DIR", help="also save the pressure and film figures (PNG) in DIR")
     parser.set_defaults(func=_solve)

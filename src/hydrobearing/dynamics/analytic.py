@@ -1,6 +1,6 @@
 """Closed-form reference solutions for plain journal bearings, in the project frame.
 
-Frame and signs as CONVENTIONS.md: stator centre at the origin, x horizontal, y up, theta counter-clockwise
+Frame and signs as docs/conventions.md: stator centre at the origin, x horizontal, y up, theta counter-clockwise
 from +x, the rotor spinning counter-clockwise at ``speed`` = omega > 0, the rotor centre at
 ``position`` = (x, y); forces are the film force on the rotor; ``K = -df/dq``, ``C = -df/dq_dot``. Film
 thickness in the thin-film approximation: ``h = c - x cos(theta) - y sin(theta)``.
@@ -170,7 +170,7 @@ def short_bearing_forces(
 ) -> np.ndarray:
     """Film force on the rotor from the short-bearing pressure, for any rotor position and velocity.
 
-    ``f = -R int int p (cos(theta), sin(theta)) dtheta dz`` (CONVENTIONS.md, "Forces"). The z-integral is
+    ``f = -R int int p (cos(theta), sin(theta)) dtheta dz`` (docs/conventions.md, "Forces"). The z-integral is
     exact, ``int_0^L (z'^2 - L^2/4) dz = -L^3 / 6``. The sign of the pressure depends on theta only:
     ``(omega/2) dh/dtheta + dh/dt = A sin(theta) + B cos(theta)`` with ``A = omega x / 2 - vy``,
     ``B = -omega y / 2 - vx``, so the pressure is positive on exactly one half-turn whose ends are known in
@@ -251,7 +251,7 @@ def short_bearing_load(
     """Load carried by a short bearing at a given eccentricity ratio (half-Sommerfeld).
 
     ``W = mu omega R L^3 eps / (4 c^2 (1 - eps^2)^2) sqrt(pi^2 (1 - eps^2) + 16 eps^2)`` ([2]_ section 5.5,
-    CONVENTIONS.md).
+    docs/conventions.md).
 
     Parameters
     ----------
@@ -298,7 +298,7 @@ def short_bearing_attitude(eccentricity_ratio: float) -> float:
     -------
     attitude_angle : float, rad
         In (0, pi/2]; measured from the load line to the line of centres in the direction of rotation
-        (CONVENTIONS.md). pi/2 at eps = 0 (the limit).
+        (docs/conventions.md). pi/2 at eps = 0 (the limit).
     """
     eps = check_range("eccentricity_ratio", eccentricity_ratio, 0.0, 1.0, closed="left")
     return math.atan2(math.pi * math.sqrt(1.0 - eps * eps), 4.0 * eps)
@@ -316,7 +316,7 @@ def short_bearing_equilibrium(
 
     Solves :func:`short_bearing_load` ``= load`` for eps (``scipy.optimize.brentq``; the load is monotonic
     in eps), then places the rotor at the attitude angle: ``x = e sin(phi)``, ``y = -e cos(phi)``, in the
-    4th quadrant (CONVENTIONS.md, ``phi = atan2(x, -y)``).
+    4th quadrant (docs/conventions.md, ``phi = atan2(x, -y)``).
 
     Parameters
     ----------
@@ -368,7 +368,7 @@ def short_bearing_coefficients(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Short-bearing stiffness and damping at the equilibrium under a downward load.
 
-    Closed forms of Friswell et al. [2]_ section 5.5 as written in CONVENTIONS.md, with
+    Closed forms of Friswell et al. [2]_ section 5.5 as written in docs/conventions.md, with
     ``h0 = 1 / (pi^2 (1 - eps^2) + 16 eps^2)^(3/2)``, ``a = W / c``, ``b = W / (c omega)``,
     ``s = sqrt(1 - eps^2)``. ``K = -df/dq`` and ``C = -df/dq_dot`` with q = (x, y).
 

@@ -1,4 +1,4 @@
-"""Dynamic coefficients K and C of the film about a position (CONVENTIONS.md, "Forces and coefficients").
+"""Dynamic coefficients K and C of the film about a position (docs/conventions.md, "Forces and coefficients").
 
 f = f0 − K Δq − C Δq̇, so K_ij = −∂f_i/∂q_j and C_ij = −∂f_i/∂q̇_j. Two methods:
 

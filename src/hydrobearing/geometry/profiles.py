@@ -1,4 +1,4 @@
-"""Stator profiles R_o(θ, z): the bore surface along the ray at angle θ (CONVENTIONS.md, "Surfaces").
+"""Stator profiles R_o(θ, z): the bore surface along the ray at angle θ (docs/conventions.md, "Surfaces").
 
 Every profile is a frozen dataclass with a nominal ``radius`` R_o (m) and a nominal radial ``clearance`` F (m)
 (for an elliptical bore, the pad clearance), and a vectorized ``surface(theta, z)`` that broadcasts its

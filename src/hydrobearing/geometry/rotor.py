@@ -1,4 +1,4 @@
-"""The rotor surface R_θ(θ, z) from the rotor centre (CONVENTIONS.md, "Surfaces").
+"""The rotor surface R_θ(θ, z) from the rotor centre (docs/conventions.md, "Surfaces").
 
 A :class:`RotorState` holds the centre (x, y) at mid-length, an optional tilt (the centre's slope along z, for
 misalignment) and the centre's velocity: the centre at height z is (x + tilt_x (z − L/2), y + tilt_y (z − L/2)).

@@ -4,7 +4,7 @@ Every function takes a :class:`~hydrobearing.case.CaseResult` or a
 :class:`~hydrobearing.reynolds.pressure.PressureSolution` and a path, saves a PNG there (parent folders are
 created) and returns the path as a :class:`~pathlib.Path`. Figures are built on a bare
 :class:`matplotlib.figure.Figure` with the Agg canvas, so nothing touches pyplot's global state or needs
-a display. Angles are shown in degrees (θ counter-clockwise from +x, CONVENTIONS.md), pressures in MPa,
+a display. Angles are shown in degrees (θ counter-clockwise from +x, docs/conventions.md), pressures in MPa,
 films in µm, z in mm.
 """
 
@@ -212,7 +212,7 @@ def bearing_outlines(result: Any, path: str | Path) -> Path:
         ax.plot(r_arc * np.cos(arc), r_arc * np.sin(arc), "C3-", linewidth=4, label="groove" if k == 0 else None)
     ax.plot(0.0, 0.0, "k+", markersize=10)
     ax.plot(scale * position.x, scale * position.y, "C0o", markersize=4, label="rotor centre")
-    # Direction of rotation (counter-clockwise, CONVENTIONS.md).
+    # Direction of rotation (counter-clockwise, docs/conventions.md).
     ax.annotate(
         "",
         xy=(0.45 * math.cos(0.9), 0.45 * math.sin(0.9)),

@@ -1,6 +1,6 @@
 """The discrete Reynolds operator: 5-point stencil, periodic in θ, prescribed pressures at the ends and grooves.
 
-The equation (CONVENTIONS.md) ∂θ(C1 ∂θp) + ∂z(C2 ∂zp) = ∂θC0 is written with k1 = −C1 > 0, k2 = −C2 > 0 as
+The equation (docs/conventions.md) ∂θ(C1 ∂θp) + ∂z(C2 ∂zp) = ∂θC0 is written with k1 = −C1 > 0, k2 = −C2 > 0 as
 
     −[k1_{j+½}(p_{j+1} − p_j) − k1_{j−½}(p_j − p_{j−1})]/Δθ² − [k2_{i+½}(p_{i+1} − p_i) − k2_{i−½}(p_i − p_{i−1})]/Δz²
         = (C0_{j+½} − C0_{j−½})/Δθ,
@@ -202,7 +202,7 @@ def assemble(problem: FilmProblem, state: RotorState, speed: float) -> FilmOpera
         return (face_values[j_r, i_r] - face_values[west, i_r]) / grid.dtheta
 
     rhs_couette = face_difference(c0)
-    # Squeeze (CONVENTIONS.md): C0 += r_i (ẋ sin θ − ẏ cos θ) at the θ-faces.
+    # Squeeze (docs/conventions.md): C0 += r_i (ẋ sin θ − ẏ cos θ) at the θ-faces.
     st = np.sin(grid.theta_half)[:, None]
     ct = np.cos(grid.theta_half)[:, None]
     rhs_sx = face_difference(ri_t * st)

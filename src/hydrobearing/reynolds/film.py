@@ -1,6 +1,6 @@
 """Film thickness and the coefficients C0, C1, C2 of the Reynolds equation.
 
-The Reynolds equation with the film curvature kept (CONVENTIONS.md, "Reynolds equation") reads
+The Reynolds equation with the film curvature kept (docs/conventions.md, "Reynolds equation") reads
 
     d/dtheta (C1 dp/dtheta) + d/dz (C2 dp/dz) = dC0/dtheta,
 
@@ -8,7 +8,7 @@ with C0, C1, C2 functions of the stator radius ``r_o = R_o(theta, z)``, the roto
 ``r_i = R_theta(theta, z)``, the viscosity and the rotor surface speed. Two film models share this form:
 
 ``"curved"``
-    The closed forms of CONVENTIONS.md, which keep the curvature of the film.
+    The closed forms of docs/conventions.md, which keep the curvature of the film.
 ``"classical"``
     Their thin-film limit, the classical Reynolds equation multiplied by ``r_i``:
     ``C1 = -h^3 / (12 mu r_i)``, ``C2 = -r_i h^3 / (12 mu)``, ``C0 = -U h / 2``.
@@ -159,7 +159,7 @@ def film_coefficients(
     viscosity : array_like, Pa s
         Dynamic viscosity, > 0 (not checked here; ``Fluid`` checks it).
     model : {"curved", "classical"}
-        ``"curved"``: the closed forms of CONVENTIONS.md, evaluated without cancellation (module
+        ``"curved"``: the closed forms of docs/conventions.md, evaluated without cancellation (module
         docstring); ``"classical"``: their thin-film limit.
 
     Returns
@@ -216,7 +216,7 @@ def couette_coefficient(r_o: ArrayLike, r_i: ArrayLike, surface_speed: ArrayLike
     r_i : array_like, m
         Rotor surface radius ``R_theta(theta, z)``.
     surface_speed : array_like, m/s
-        Rotor surface speed ``U = omega R_i`` (> 0 for the counter-clockwise rotor of CONVENTIONS.md).
+        Rotor surface speed ``U = omega R_i`` (> 0 for the counter-clockwise rotor of docs/conventions.md).
     model : {"curved", "classical"}
         As in :func:`film_coefficients`.
 
@@ -240,7 +240,7 @@ def squeeze_coefficient(theta: ArrayLike, r_i: ArrayLike, velocity: Sequence[flo
     """Squeeze-film addition to C0 for a rotor centre moving with ``velocity``.
 
     ``dC0/dtheta`` must gain ``-r_i dh/dt`` with ``dh/dt = -vx cos(theta) - vy sin(theta)``
-    (CONVENTIONS.md; the paper's ``(C0)_y`` has the wrong sign), hence
+    (docs/conventions.md; the paper's ``(C0)_y`` has the wrong sign), hence
     ``r_i (vx sin(theta) - vy cos(theta))``. The same term serves both film models.
 
     Parameters

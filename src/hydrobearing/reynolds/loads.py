@@ -1,6 +1,6 @@
 """What is integrated from a pressure field: film force, extreme values, friction, power loss, side flow.
 
-Forces (CONVENTIONS.md): f_x = −∫∫ p cos θ R_i dθ dz, f_y = −∫∫ p sin θ R_i dθ dz on the rotor, of the
+Forces (docs/conventions.md): f_x = −∫∫ p cos θ R_i dθ dz, f_y = −∫∫ p sin θ R_i dθ dz on the rotor, of the
 load-carrying pressure max(p − p_cav, 0) (a uniform p_cav gives no net force), integrated by
 :mod:`hydrobearing.reynolds.quadrature` so that the force is smooth across the film-rupture line.
 

@@ -4,7 +4,7 @@
 a :class:`SweepTable` (a dict of numpy columns; pandas is not needed). :func:`threshold_speed` interpolates
 where the rotor mass per bearing W / g crosses the critical mass. :func:`paper_studies` reproduces the
 paper's three studies (elliptical preload, wear depth, and the cylindrical / elliptical / worn comparison
-against speed) as CSV files and figures, with the reference cases of CONVENTIONS.md.
+against speed) as CSV files and figures, with the reference cases of docs/conventions.md.
 
 Radial and tangential force components follow :class:`hydrobearing.reynolds.loads.FilmLoads`: radial along the line
 of centres, positive from the stator centre towards the rotor centre (a film pushing the rotor back has a
@@ -157,7 +157,7 @@ def threshold_speed(table: SweepTable, rotor_mass: float | None = None) -> float
 
 # --------------------------------------------------------------------------------------------- paper studies
 
-#: The seed paper's section 7 cases (CONVENTIONS.md, "Reference cases"), SI.
+#: The seed paper's section 7 cases (docs/conventions.md, "Reference cases"), SI.
 PAPER_BASE = {"stator_radius": 0.015, "clearance": 9e-5, "length": 0.02}
 ELLIPTICAL_OPERATION = {"load": 100.0, "viscosity": 0.05449, "speed": 261.8}
 WORN_OPERATION = {"load": 18.9, "viscosity": 0.1044, "speed": 104.72}

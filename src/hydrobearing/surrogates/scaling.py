@@ -1,6 +1,6 @@
 """Input scaling, output standardization and the dimensionless form of the learned outputs.
 
-Dimensionless groups (CONVENTIONS.md): K̄ = K F / W, C̄ = C F ω / W, with F the clearance (m), W the load (N)
+Dimensionless groups (docs/conventions.md): K̄ = K F / W, C̄ = C F ω / W, with F the clearance (m), W the load (N)
 and ω the speed (rad/s); the minimum film is learned as h_min / F. The eccentricity ratio and the attitude
 angle are dimensionless already.
 """

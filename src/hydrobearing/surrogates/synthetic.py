@@ -1,6 +1,6 @@
 """A smooth synthetic dataset in the layout of ``hydrobearing.datasets.load``, for tests, benchmarks, demos.
 
-The rows come from the short-bearing (Ocvirk) closed forms of CONVENTIONS.md, evaluated with an
+The rows come from the short-bearing (Ocvirk) closed forms of docs/conventions.md, evaluated with an
 *effective* clearance that preload and wear change smoothly, ``F_eff = F (1 - 0.5 m) + 0.5 d0``. This is not
 a bearing model (the solver is): it is a cheap, exactly known function with the same inputs, outputs,
 ranges and physical scalings (ε from the Sommerfeld number, K̄ growing like S at light load) as a
@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-# The paper's comparison bearing (CONVENTIONS.md, "Reference cases").
+# The paper's comparison bearing (docs/conventions.md, "Reference cases").
 RADIUS = 0.015  # m
 CLEARANCE = 9e-5  # m
 LENGTH = 0.02  # m
@@ -50,7 +50,7 @@ def short_bearing_eccentricity(load, speed, clearance, radius=RADIUS, length=LEN
 
 
 def short_bearing_coefficients(eps, load, clearance, speed):
-    """The eight short-bearing coefficients (N/m, N·s/m) of CONVENTIONS.md, as a dict of arrays."""
+    """The eight short-bearing coefficients (N/m, N·s/m) of docs/conventions.md, as a dict of arrays."""
     eps = np.asarray(eps, dtype=float)
     s = np.sqrt(1 - eps**2)
     h0 = 1 / (np.pi**2 * (1 - eps**2) + 16 * eps**2) ** 1.5
