@@ -15,8 +15,10 @@ from ..errors import HydrobearingError
 
 # Modules that define ``register(subparsers)``; missing optional layers are skipped.
 _COMMAND_MODULES = (
+    "hydrobearing.commands.examples",
     "hydrobearing.commands.solve",
     "hydrobearing.commands.studies",
+    "hydrobearing.commands.chart",
     "hydrobearing.commands.demo",
     "hydrobearing.datasets.cli",
     "hydrobearing.surrogates.cli",
@@ -24,10 +26,37 @@ _COMMAND_MODULES = (
 )
 
 
+#: What ``hydrobearing --help`` says first: what the tool is for, for the engineer who just installed it.
+DESCRIPTION = """\
+hydrobearing: hydrodynamic journal bearings for rotordynamics.
+
+From a bearing's geometry (plain, elliptical, worn or your own bore), oil and operating point it solves the
+Reynolds equation and gives the rotor's equilibrium position, the minimum film, the peak pressure, the
+friction loss and the eight stiffness and damping coefficients (MN/m, kN·s/m) for a rotor model; it sweeps
+speed or load (design charts against the Sommerfeld number), builds datasets, trains fast surrogates and
+propagates scatter in the inputs (Monte Carlo, Sobol indices, whirl and thin-film probabilities)."""
+
+#: Closing lines of ``--help``: where a first-time user starts.
+EPILOG = """\
+first steps:
+  hydrobearing examples                                 list the shipped cases
+  hydrobearing examples copy elliptical-m0.4            copy one to edit
+  hydrobearing solve elliptical-m0.4.toml --plot out    solve it, save the figures
+  hydrobearing chart elliptical-m0.4.toml --out charts  ε, φ, K̄, C̄ against the Sommerfeld number
+
+SI units in every file (m, N, Pa, Pa·s, rad/s); `hydrobearing COMMAND --help` describes each command.
+Documentation: README.md and docs/ in the source distribution."""
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="hydrobearing", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="hydrobearing",
+        description=DESCRIPTION,
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("--version", action="version", version=f"hydrobearing {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", title="commands")
     for name in _COMMAND_MODULES:
         try:
             module = importlib.import_module(name)
