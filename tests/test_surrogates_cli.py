@@ -69,3 +69,67 @@ def test_predict_refuses_missing_inputs_and_missing_models(trained, capsys, tmp_
     assert "needs --preload --wear-depth" in capsys.readouterr().err
     assert main(["predict", str(tmp_path / "nothing"), "--speed", "1"]) == 2
     assert "no surrogate at" in capsys.readouterr().err
+
+
+def _queries(n: int = 5):
+    import numpy as np
+    import pandas as pd
+
+    return pd.DataFrame(
+        {
+            "case": [f"q{i}" for i in range(n)],  # an extra column, carried through
+            "speed": np.linspace(100.0, 400.0, n),
+            "load": 50.0,
+            "preload": 0.2,
+            "wear_depth": 1e-5,
+        }
+    )
+
+
+def test_predict_batch_from_csv_to_csv_equals_the_flag_queries(trained, capsys, tmp_path):
+    import pandas as pd
+
+    _queries().to_csv(tmp_path / "q.csv", index=False)
+    out = tmp_path / "p.csv"
+    assert main(["predict", str(trained / "pce"), "--input", str(tmp_path / "q.csv"), "--output", str(out)]) == 0
+    assert "wrote 5 predictions" in capsys.readouterr().out
+    frame = pd.read_csv(out)
+    assert list(frame["case"]) == [f"q{i}" for i in range(5)]
+    assert {"kxx", "cyy", "eccentricity_ratio", "outside_training_box"} <= set(frame.columns)
+    args = ["predict", str(trained / "pce"), "--speed", str(frame["speed"][2]), "--load", "50", "--preload", "0.2"]
+    assert main([*args, "--wear-depth", "1e-5", "--json"]) == 0
+    single = json.loads(capsys.readouterr().out)[0]
+    assert frame["kxx"][2] == pytest.approx(single["kxx"], rel=1e-12)
+
+
+def test_predict_batch_from_parquet_prints_strict_json(trained, capsys, tmp_path):
+    _queries(3).to_parquet(tmp_path / "q.parquet", index=False)
+    assert main(["predict", str(trained / "nn"), "--input", str(tmp_path / "q.parquet"), "--json"]) == 0
+
+    def refuse(token):
+        raise AssertionError(f"non-strict JSON constant {token}")
+
+    records = json.loads(capsys.readouterr().out, parse_constant=refuse)
+    assert len(records) == 3 and records[0]["case"] == "q0"
+
+
+def test_predict_batch_writes_parquet(trained, capsys, tmp_path):
+    import pandas as pd
+
+    _queries(4).to_csv(tmp_path / "q.csv", index=False)
+    out = tmp_path / "sub" / "p.parquet"
+    assert main(["predict", str(trained / "nn"), "--input", str(tmp_path / "q.csv"), "--output", str(out)]) == 0
+    assert len(pd.read_parquet(out)) == 4
+
+
+def test_predict_batch_refuses_bad_files_with_one_line(trained, capsys, tmp_path):
+    _queries().drop(columns=["preload"]).to_csv(tmp_path / "q.csv", index=False)
+    model = str(trained / "nn")
+    assert main(["predict", model, "--input", str(tmp_path / "q.csv")]) == 2
+    assert "lacks the column(s) preload" in capsys.readouterr().err
+    assert main(["predict", model, "--input", str(tmp_path / "q.txt")]) == 2
+    assert "--input must name a .csv or .parquet file" in capsys.readouterr().err
+    assert main(["predict", model, "--input", str(tmp_path / "q.csv"), "--output", str(tmp_path / "p.json")]) == 2
+    assert "--output must name a .csv or .parquet file" in capsys.readouterr().err
+    assert main(["predict", model, "--input", str(tmp_path / "q.csv"), "--speed", "100"]) == 2
+    assert "either on flags or in --input" in capsys.readouterr().err

@@ -1,9 +1,14 @@
-"""``hydrobearing train CONFIG`` and ``hydrobearing predict MODEL --speed … --load …``."""
+"""``hydrobearing train CONFIG`` and ``hydrobearing predict MODEL --speed … --load …`` (one query on flags) or
+``hydrobearing predict MODEL --input FILE.csv|.parquet [--output FILE.csv|.parquet]`` (a batch)."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import sys
+from pathlib import Path
+
+from ..errors import InvalidParameterError
 
 from ..names import INPUTS
 from .scaling import INPUTS as SURROGATE_INPUTS
@@ -35,13 +40,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     predict = subparsers.add_parser(
         "predict",
-        help="query a trained surrogate",
-        description="Predict ε, φ, K (N/m) and C (N·s/m) with a trained surrogate. Each input flag takes "
-        "one or more values; single values are repeated to the longest list.",
+        help="query a trained surrogate: values on flags, or a CSV/Parquet batch (--input FILE)",
+        description="Predict ε, φ, K (N/m), C (N·s/m) and h_min (m) with a trained surrogate. Either give the "
+        "inputs on flags (each takes one or more values; single values are repeated to the longest list), or "
+        "a whole batch with --input FILE.csv|.parquet (one row per query, one column per input, SI units; "
+        "other columns are carried through) and --output FILE.csv|.parquet for the inputs with the predictions.",
     )
     predict.add_argument("model", help="model directory or MLflow URI (models:/NAME@ALIAS, runs:/ID/model)")
     for name, (flag, text) in _INPUT_FLAGS.items():
         predict.add_argument(flag, dest=name, type=float, nargs="+", default=None, help=text)
+    predict.add_argument("--input", metavar="FILE", default=None, help="batch of queries, .csv or .parquet")
+    predict.add_argument(
+        "--output", metavar="FILE", default=None, help="write inputs and predictions here, .csv or .parquet"
+    )
     predict.add_argument("--tracking-uri", default=None, help="MLflow tracking URI for models:/ and runs:/")
     predict.add_argument("--json", action="store_true", help="print JSON records instead of a table")
     predict.set_defaults(func=_predict)
@@ -79,31 +90,112 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
-def _predict(args: argparse.Namespace) -> int:
+_TABLE_SUFFIXES = (".csv", ".parquet")
+
+
+def _check_table_path(flag: str, path: str) -> Path:
+    suffix = Path(path).suffix.lower()
+    if suffix not in _TABLE_SUFFIXES:
+        raise InvalidParameterError(f"{flag} must name a .csv or .parquet file; got {path!r}")
+    return Path(path)
+
+
+def _read_batch(path: str, input_names: tuple[str, ...]):
+    import pandas as pd
+
+    file = _check_table_path("--input", path)
+    if not file.is_file():
+        raise InvalidParameterError(f"--input must be an existing file; got {path!r}")
+    frame = pd.read_parquet(file) if file.suffix.lower() == ".parquet" else pd.read_csv(file)
+    missing = [n for n in input_names if n not in frame.columns]
+    if missing:
+        raise InvalidParameterError(
+            f"--input {path} lacks the column(s) {', '.join(missing)}; this model needs {', '.join(input_names)} (SI)"
+        )
+    if len(frame) == 0:
+        raise InvalidParameterError(f"--input {path} holds no rows")
+    return frame
+
+
+def _flag_batch(args: argparse.Namespace, input_names: tuple[str, ...]):
     import numpy as np
     import pandas as pd
 
-    from ..errors import InvalidParameterError
-    from . import load
-
-    model = load(args.model, tracking_uri=args.tracking_uri)
     given = {name: getattr(args, name) for name in _INPUT_FLAGS if getattr(args, name) is not None}
-    missing = [_INPUT_FLAGS[n][0] for n in model.input_names if n not in given]
+    missing = [_INPUT_FLAGS[n][0] for n in input_names if n not in given]
     if missing:
-        raise InvalidParameterError(f"this model needs {' '.join(missing)} (inputs {list(model.input_names)})")
-    unused = [_INPUT_FLAGS[n][0] for n in given if n not in model.input_names]
+        raise InvalidParameterError(
+            f"this model needs {' '.join(missing)}, or --input FILE.csv|.parquet (inputs {list(input_names)})"
+        )
+    unused = [_INPUT_FLAGS[n][0] for n in given if n not in input_names]
     if unused:
-        raise InvalidParameterError(f"this model does not take {' '.join(unused)} (inputs {list(model.input_names)})")
+        raise InvalidParameterError(f"this model does not take {' '.join(unused)} (inputs {list(input_names)})")
     n = max(len(v) for v in given.values())
     if any(len(v) not in (1, n) for v in given.values()):
         raise InvalidParameterError("input flags must give one value or the same number of values")
-    frame = pd.DataFrame({name: np.resize(np.asarray(given[name], float), n) for name in model.input_names})
-    result = pd.concat([frame, model.predict(frame)], axis=1)
-    if args.json:
-        print(json.dumps(result.to_dict(orient="records"), indent=2))
+    return pd.DataFrame({name: np.resize(np.asarray(given[name], float), n) for name in input_names})
+
+
+def strict_records(frame) -> list[dict]:
+    """Rows of ``frame`` as JSON-ready dicts: NaN and ±inf become null, numpy scalars plain Python."""
+    import math
+
+    records = []
+    for row in frame.to_dict(orient="records"):
+        clean = {}
+        for key, value in row.items():
+            if hasattr(value, "item"):
+                value = value.item()
+            if isinstance(value, float) and not math.isfinite(value):
+                value = None
+            clean[str(key)] = value
+        records.append(clean)
+    return records
+
+
+def _predict(args: argparse.Namespace) -> int:
+    import pandas as pd
+
+    from . import load
+
+    if args.input is not None:
+        flags = [_INPUT_FLAGS[n][0] for n in _INPUT_FLAGS if getattr(args, n) is not None]
+        if flags:
+            raise InvalidParameterError(
+                f"give the inputs either on flags or in --input, not both (got {' '.join(flags)})"
+            )
+    if args.output is not None:
+        _check_table_path("--output", args.output)
+    model = load(args.model, tracking_uri=args.tracking_uri)
+    if args.input is not None:
+        frame = _read_batch(args.input, tuple(model.input_names))
+        queries = frame[list(model.input_names)].astype(float).reset_index(drop=True)
+        extra = frame.drop(columns=list(model.input_names)).reset_index(drop=True)
     else:
-        with pd.option_context("display.width", 200, "display.max_columns", None):
+        queries = _flag_batch(args, tuple(model.input_names))
+        extra = pd.DataFrame(index=queries.index)
+    predicted = model.predict(queries).reset_index(drop=True)
+    result = pd.concat([extra, queries, predicted], axis=1)
+    outside = int(result["outside_training_box"].sum())
+    if args.output is not None:
+        out = Path(args.output)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        if out.suffix.lower() == ".parquet":
+            result.to_parquet(out, index=False)
+        else:
+            result.to_csv(out, index=False)
+        # stdout stays machine-readable with --json: the summary goes to stderr then.
+        stream = sys.stderr if args.json else sys.stdout
+        print(f"wrote {len(result)} predictions to {out}", file=stream)
+    elif args.json:
+        print(json.dumps(strict_records(result), indent=2, allow_nan=False))
+    else:
+        with pd.option_context("display.width", 200, "display.max_columns", None, "display.max_rows", 200):
             print(result.to_string(index=False, float_format=lambda v: f"{v:.6g}"))
-    if result["outside_training_box"].any():
-        print(f"warning: {int(result['outside_training_box'].sum())} row(s) outside the training box {model.bounds}")
+    if outside:
+        print(
+            f"warning: {outside} of {len(result)} row(s) outside the training box {model.bounds}; "
+            "their outside_training_box is true",
+            file=sys.stderr if args.json else sys.stdout,
+        )
     return 0
