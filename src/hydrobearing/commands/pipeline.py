@@ -77,7 +77,16 @@ def run_demo(
     t0 = time.perf_counter()
     config = load_config(training)
     frame = datasets.load(out / "data")
-    trained = train(config, frame=frame, tracking_uri=uri, output_dir=out / "models", config_path=training)
+    from ..surrogates.progress import TrainingProgress
+
+    trained = train(
+        config,
+        frame=frame,
+        tracking_uri=uri,
+        output_dir=out / "models",
+        config_path=training,
+        progress=TrainingProgress() if progress else None,
+    )
     log(trained.table())
     log(f"best surrogate: {trained.best}")
     timings["surrogates"] = time.perf_counter() - t0

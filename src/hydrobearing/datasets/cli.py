@@ -29,6 +29,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     plot.add_argument("dir", metavar="DIR")
     plot.add_argument("--out", metavar="FOLDER", help="where to save the PNG files (default DIR/plots)")
     plot.add_argument("--outputs", metavar="NAMES", help="comma-separated output columns (default: the main ones)")
+    plot.add_argument("--no-progress", action="store_true", help="no progress lines")
     plot.set_defaults(func=_plot)
 
 
@@ -53,6 +54,17 @@ def _plot(args: argparse.Namespace) -> int:
     from .plots import plot_dataset
 
     outputs = None if args.outputs is None else [s.strip() for s in args.outputs.split(",") if s.strip()]
-    paths = plot_dataset(args.dir, args.out, outputs)
+    import sys
+    import time
+
+    start = time.perf_counter()
+
+    def show(done: int, total: int, path) -> None:
+        # One line per figure on stderr: stdout keeps the summary line.
+        elapsed = time.perf_counter() - start
+        eta = elapsed / done * (total - done)
+        print(f"  [{done}/{total}] {path.name}  {elapsed:.0f} s elapsed, ETA {eta:.0f} s", file=sys.stderr, flush=True)
+
+    paths = plot_dataset(args.dir, args.out, outputs, progress=None if args.no_progress else show)
     print(f"saved {len(paths)} figures in {paths[0].parent}")
     return 0

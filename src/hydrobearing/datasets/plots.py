@@ -1,13 +1,18 @@
-"""Scatter plots of a dataset's outputs against its varied inputs, saved as PNG files."""
+"""Scatter plots of a dataset's outputs against its varied inputs, saved as PNG files.
+
+Values are shown in engineering units (µm, MN/m, kN·s/m, MPa; :mod:`hydrobearing.plots.units`), so no
+axis carries a matplotlib offset such as ``1e7``.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import DatasetError
+from ..plots.units import display, label, to_display
 from . import load
 from .evaluate import OUTPUT_COLUMNS, STATUS_OK
 
@@ -38,6 +43,7 @@ def plot_dataset(
     outputs: Sequence[str] | None = None,
     *,
     dpi: int = 110,
+    progress: Callable[[int, int, Path], None] | None = None,
 ) -> list[Path]:
     """Save one figure per output: the output (ok samples) against each varied input.
 
@@ -53,6 +59,8 @@ def plot_dataset(
     outputs : sequence of str, optional
         Output columns to plot; default :data:`DEFAULT_PLOT_OUTPUTS`.
     dpi : int
+    progress : callable, optional
+        Called as ``progress(done, total, path)`` after each figure (for a progress display).
 
     Returns
     -------
@@ -68,7 +76,6 @@ def plot_dataset(
 
     df = load(directory)
     meta = df.attrs["metadata"]
-    units = meta.get("units", {})
     outputs = list(DEFAULT_PLOT_OUTPUTS if outputs is None else outputs)
     unknown = [name for name in outputs if name not in OUTPUT_COLUMNS]
     if unknown:
@@ -79,34 +86,38 @@ def plot_dataset(
     folder = Path(directory) / "plots" if out is None else Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     ok = df[df["status"] == STATUS_OK]
-
-    def label(name: str) -> str:
-        unit = units.get(name, "")
-        return f"{name} [{unit}]" if unit else name
+    total = len(outputs) + 1
 
     written = []
     for name in outputs:
-        fig = Figure(figsize=(_PANEL_SIZE[0] * len(varied), _PANEL_SIZE[1]), layout="constrained")
+        fig = Figure(figsize=(_PANEL_SIZE[0] * len(varied), _PANEL_SIZE[1] + 0.3), layout="constrained")
         axes = fig.subplots(1, len(varied), squeeze=False)[0]
-        y = ok[name].to_numpy(dtype=float, na_value=np.nan)
+        y = to_display(name, ok[name].to_numpy(dtype=float, na_value=np.nan))
         for ax, inp in zip(axes, varied, strict=True):
-            ax.scatter(ok[inp].to_numpy(dtype=float), y, s=_MARKER_SIZE, alpha=0.6, linewidths=0)
+            ax.scatter(to_display(inp, ok[inp].to_numpy(dtype=float)), y, s=_MARKER_SIZE, alpha=0.6, linewidths=0)
             ax.set_xlabel(label(inp))
+            ax.ticklabel_format(axis="both", useOffset=False)
+            ax.grid(alpha=0.3)
         axes[0].set_ylabel(label(name))
-        fig.suptitle(f"{meta.get('name')}: {name} ({len(ok)} ok samples)")
+        fig.suptitle(
+            f"{meta.get('name')}: {display(name).description} against each varied input ({len(ok)} ok samples)",
+            fontsize="medium",
+        )
         path = folder / f"{name}.png"
         fig.savefig(path, dpi=dpi)
         written.append(path)
+        if progress is not None:
+            progress(len(written), total, path)
 
-    fig = Figure(figsize=(4.5, 3.8), layout="constrained")
+    fig = Figure(figsize=(4.8, 4.0), layout="constrained")
     ax = fig.subplots()
     xname = varied[0]
     yname = varied[1] if len(varied) > 1 else None
     for status, marker, color in ((STATUS_OK, "o", "tab:blue"), ("failed", "x", "tab:red")):
         sel = df[df["status"] == status]
-        yy = sel[yname].to_numpy(dtype=float) if yname else np.zeros(len(sel))
+        yy = to_display(yname, sel[yname].to_numpy(dtype=float)) if yname else np.zeros(len(sel))
         ax.scatter(
-            sel[xname].to_numpy(dtype=float),
+            to_display(xname, sel[xname].to_numpy(dtype=float)),
             yy,
             s=_MARKER_SIZE * 2,
             marker=marker,
@@ -115,9 +126,12 @@ def plot_dataset(
         )
     ax.set_xlabel(label(xname))
     ax.set_ylabel(label(yname) if yname else "")
-    ax.legend(loc="best", fontsize="small")
-    fig.suptitle(f"{meta.get('name')}: sample status")
+    # Outside the axes: the samples fill the whole input box.
+    ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=2, fontsize="small", frameon=False)
+    fig.suptitle(f"{meta.get('name')}: sample status over the first two inputs", fontsize="medium")
     path = folder / "status.png"
     fig.savefig(path, dpi=dpi)
     written.append(path)
+    if progress is not None:
+        progress(len(written), total, path)
     return written

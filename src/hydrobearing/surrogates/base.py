@@ -214,7 +214,9 @@ class BearingSurrogate:
         y = np.column_stack([learned[name] for name in self.target_names])
         return X, y, np.column_stack([columns[name] for name in self.outputs])
 
-    def fit(self, frame: pd.DataFrame, validation: pd.DataFrame | None = None) -> BearingSurrogate:
+    def fit(
+        self, frame: pd.DataFrame, validation: pd.DataFrame | None = None, progress: Any = None
+    ) -> BearingSurrogate:
         """Learn the outputs from the ``status == "ok"`` rows of ``frame``.
 
         Parameters
@@ -224,6 +226,8 @@ class BearingSurrogate:
         validation : pandas.DataFrame, optional
             Rows for early stopping (nn) or order selection (pce); by default a seeded hold-out of
             ``frame``.
+        progress : TrainingProgress, optional
+            Told about each epoch of the network's fit (display only; the PCE has no epochs).
         """
         self._validate_params()
         clearance = self.clearance
@@ -253,9 +257,11 @@ class BearingSurrogate:
 
             w = weights(y, y_dim)
             w_val = None if y_val is None else weights(y_val, y_dim_val)
-            regressor.fit(X, y, X_val, y_val, sample_weight=w, sample_weight_val=w_val)
+            extra = {"progress": progress} if progress is not None and self.kind == "nn" else {}
+            regressor.fit(X, y, X_val, y_val, sample_weight=w, sample_weight_val=w_val, **extra)
         else:
-            regressor.fit(X, y, X_val, y_val)
+            extra = {"progress": progress} if progress is not None and self.kind == "nn" else {}
+            regressor.fit(X, y, X_val, y_val, **extra)
         # The training box is the dataset's design box where the metadata has it (a sample design never
         # reaches its corners exactly, so the rows' span would refuse e.g. wear_depth = 0 inside the design),
         # widened to the rows' span, which is all a frame without metadata offers.

@@ -36,6 +36,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     train.add_argument("--no-tracking", action="store_true", help="do not log to MLflow")
     train.add_argument("--output-dir", default=None, help="where models and figures go (default: config)")
     train.add_argument("--dataset", default=None, help="dataset directory (default: the config's)")
+    train.add_argument("--no-progress", action="store_true", help="no progress display (epochs, losses, ETA)")
     train.set_defaults(func=_train)
 
     predict = subparsers.add_parser(
@@ -62,6 +63,7 @@ def _train(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
     from .config import load_config
+    from .progress import TrainingProgress
     from .train import train
 
     config = load_config(args.config)
@@ -73,6 +75,7 @@ def _train(args: argparse.Namespace) -> int:
         output_dir=args.output_dir,
         tracking=False if args.no_tracking else None,
         config_path=args.config,
+        progress=None if args.no_progress else TrainingProgress(),
     )
     sizes = result.sizes
     print(

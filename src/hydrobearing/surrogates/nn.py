@@ -183,12 +183,14 @@ class NeuralNetRegressor:
         y_val: np.ndarray | None = None,
         sample_weight: np.ndarray | None = None,
         sample_weight_val: np.ndarray | None = None,
+        progress: Any = None,
     ) -> NeuralNetRegressor:
         """Train on ``X`` (n, n_inputs), ``y`` (n, n_outputs), early-stopping on the validation set.
 
         Without ``X_val``/``y_val``, ``validation_fraction`` of the rows are held out (seeded).
         ``sample_weight`` (n, n_outputs), optional, weighs each squared error of the standardized targets
-        in the loss (and ``sample_weight_val`` in the validation loss); default 1.
+        in the loss (and ``sample_weight_val`` in the validation loss); default 1. ``progress``, optional, a
+        :class:`~hydrobearing.surrogates.progress.TrainingProgress` told about every epoch (display only).
         """
         self._validate_params()
         X, y = check_xy(X, y)
@@ -269,8 +271,10 @@ class NeuralNetRegressor:
                     best_state = {k: v.detach().clone() for k, v in network.state_dict().items()}
                 else:
                     stale += 1
-                    if stale >= self.patience:
-                        break
+                if progress is not None:
+                    progress.epoch("nn", epoch, self.max_epochs, total / n, val_loss, best_epoch, stale, self.patience)
+                if stale >= self.patience:
+                    break
             if best_state is None:
                 raise ConvergenceError(
                     "network training diverged: the validation loss was never finite; lower learning_rate"

@@ -176,6 +176,7 @@ def train(
     output_dir: str | Path | None = None,
     tracking: bool | None = None,
     config_path: str | Path | None = None,
+    progress: Any = None,
 ) -> TrainingResult:
     """Run a training configuration end to end.
 
@@ -193,6 +194,8 @@ def train(
         Override ``config.tracking.enabled``.
     config_path : path, optional
         The TOML file, logged as an artifact when given.
+    progress : TrainingProgress, optional
+        Told when each surrogate starts and ends and about each network epoch (display only).
     """
     track = config.tracking.enabled if tracking is None else tracking
     out = Path(output_dir if output_dir is not None else config.output_dir)
@@ -248,8 +251,12 @@ def train(
         for kind in config.surrogates:
             model = _make_surrogate(config, kind, clearance)
             start = time.perf_counter()
-            model.fit(parts["train"], parts["validation"])
+            if progress is not None:
+                progress.start(kind, len(parts["train"]))
+            model.fit(parts["train"], parts["validation"], progress=progress)
             fit_seconds = time.perf_counter() - start
+            if progress is not None:
+                progress.done(kind, fit_seconds)
             predicted = model.predict(parts["test"])
             scores = metrics.score_outputs(parts["test"], predicted, config.data.outputs)
             model_dir = out / kind
