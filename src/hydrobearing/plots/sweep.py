@@ -15,6 +15,7 @@ import numpy as np
 
 from ..dynamics.sweep_table import DAMPING_NAMES, STIFFNESS_NAMES, SweepTable
 from ..geometry import Bearing
+from .units import add_rpm_axis, display
 
 _DPI = 120
 _LABELS = {
@@ -61,17 +62,22 @@ def _locus(ax, tables: Mapping[str, SweepTable], bearings: Mapping[str, Bearing]
         ax.plot(px, py, color=color, lw=0.8, alpha=0.6)
         c = table.clearance
         ax.plot(table["x"] / c, table["y"] / c, "o-", color=color, ms=3, lw=1.2, label=label)
-        ok = np.isfinite(table["x"])
-        if ok.any():
-            i0 = int(np.argmax(ok))
-            ax.annotate(
-                f"{annotate}={table[next(iter(table.columns))][i0]:g}",
-                (table["x"][i0] / c, table["y"][i0] / c),
-                fontsize=7,
-                color=color,
-                xytext=(4, -8),
-                textcoords="offset points",
-            )
+        ok = np.flatnonzero(np.isfinite(table["x"]))
+        # The first and last points are labelled with the swept value and its unit, so the direction shows.
+        column = "speed" if annotate == "ω" else annotate
+        shown = display(column)
+        for i0, offset in ((ok[:1], (4, -10)), (ok[-1:], (4, 4))):
+            if i0.size:
+                i = int(i0[0])
+                value = table[next(iter(table.columns))][i] * shown.scale
+                ax.annotate(
+                    f"{shown.text} = {value:g} {shown.unit}".rstrip(),
+                    (table["x"][i] / c, table["y"][i] / c),
+                    fontsize=7,
+                    color=color,
+                    xytext=offset,
+                    textcoords="offset points",
+                )
     ax.set_aspect("equal")
     ax.axhline(0, color="0.85", lw=0.5)
     ax.axvline(0, color="0.85", lw=0.5)
@@ -102,19 +108,30 @@ def _coefficients(tables: Mapping[str, SweepTable], x: str, xlabel: str, path: P
         ax.set_xlabel(xlabel)
     for ax in axes.ravel():
         ax.axhline(0, color="0.6", lw=0.6)
-    axes[0, 0].legend(fontsize=7)
-    fig.suptitle("stiffness (top) and damping (bottom) coefficients")
-    return _save(fig, path)
+    if x == "speed":
+        for ax in axes[0]:
+            add_rpm_axis(ax)
+    # One legend for all eight panels, below them: inside a panel it covers the data.
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.suptitle("stiffness (top, MN/m) and damping (bottom, kN·s/m) coefficients")
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    fig.legend(handles, labels, loc="lower center", ncol=min(6, len(labels)), fontsize=8, frameon=False)
+    fig.savefig(path, dpi=_DPI)
+    _pyplot().close(fig)
+    return path
 
 
 def _eccentricity(tables: Mapping[str, SweepTable], x: str, xlabel: str, path: Path) -> Path:
     plt = _pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.6))
     _vs(a1, tables, x, "eccentricity_ratio", "eccentricity ratio ε = e / F")
-    _vs(a2, tables, x, "attitude_angle_deg", "attitude angle φ (deg)")
+    _vs(a2, tables, x, "attitude_angle_deg", "attitude angle φ (°)")
     for ax in (a1, a2):
         ax.set_xlabel(xlabel)
-    a1.legend(fontsize=7)
+        if x == "speed":
+            add_rpm_axis(ax)
+    a1.legend(fontsize=7, loc="best")
+    fig.suptitle("eccentricity ratio and attitude angle at equilibrium", fontsize="medium")
     return _save(fig, path)
 
 

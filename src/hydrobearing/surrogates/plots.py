@@ -10,13 +10,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-UNITS = {
-    "eccentricity_ratio": "-",
-    "attitude_angle_deg": "deg",
-    "min_film": "m",
-    **{k: "N/m" for k in ("kxx", "kxy", "kyx", "kyy")},
-    **{c: "N·s/m" for c in ("cxx", "cxy", "cyx", "cyy")},
-}
+#: Values spanning more than this ratio (largest / smallest |value|) are drawn on log (one sign) or
+#: symmetric-log (both signs) axes: the coefficients span decades between light and heavy load.
+DECADES_RATIO = 100.0
+#: The relative error of a point divides by |true|, floored at this fraction of the largest |true| so that
+#: a value crossing zero (a cross-coupled term) does not turn a small absolute error into an infinite one.
+RELATIVE_FLOOR = 0.01
 
 
 def _pyplot():
@@ -28,6 +27,21 @@ def _pyplot():
     return plt
 
 
+def _scale_axis(ax, values: np.ndarray, axis: str) -> None:
+    finite = np.abs(values[np.isfinite(values)])
+    nonzero = finite[finite > 0]
+    if nonzero.size == 0 or nonzero.max() / nonzero.min() < DECADES_RATIO:
+        return
+    set_scale = ax.set_xscale if axis == "x" else ax.set_yscale
+    if np.all(values[np.isfinite(values)] > 0):
+        set_scale("log")
+    else:
+        # Linear below a power of ten near the smallest tenth of the magnitudes, logarithmic beyond; the linear
+        # part two decades wide so that the labels at −t, 0 and +t do not run into each other.
+        threshold = 10.0 ** math.ceil(math.log10(float(np.quantile(nonzero, 0.1))))
+        set_scale("symlog", linthresh=threshold, linscale=2.0)
+
+
 def parity_plot(
     true: pd.DataFrame,
     predicted: pd.DataFrame,
@@ -36,30 +50,55 @@ def parity_plot(
     title: str = "",
     scores: pd.DataFrame | None = None,
 ) -> Path:
-    """Predicted against true value, one panel per output, with the y = x line; returns ``path``."""
+    """Predicted against true value, one panel per output with the y = x line, and under each the per-point
+    relative error; engineering units, log or symmetric-log axes where the values span decades. Returns
+    ``path``."""
+    from matplotlib.ticker import MaxNLocator
+
+    from ..plots.units import display, to_display
+
     plt = _pyplot()
     n = len(outputs)
     cols = min(4, n)
     rows = math.ceil(n / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 3.0 * rows), squeeze=False)
-    for ax, name in zip(axes.flat, outputs, strict=False):
-        y = np.asarray(true[name], dtype=float)
-        yhat = np.asarray(predicted[name], dtype=float)
-        low, high = float(min(y.min(), yhat.min())), float(max(y.max(), yhat.max()))
-        ax.plot([low, high], [low, high], color="0.5", lw=0.8)
-        ax.scatter(y, yhat, s=3, alpha=0.5)
-        label = f"{name} [{UNITS.get(name, '')}]"
+    fig = plt.figure(figsize=(3.4 * cols, 4.4 * rows + 0.4), layout="constrained")
+    grid = fig.add_gridspec(2 * rows, cols, height_ratios=[3, 1.3] * rows)
+    for k, name in enumerate(outputs):
+        r, c = divmod(k, cols)
+        ax = fig.add_subplot(grid[2 * r, c])
+        err_ax = fig.add_subplot(grid[2 * r + 1, c], sharex=ax)
+        y = to_display(name, np.asarray(true[name], dtype=float))
+        yhat = to_display(name, np.asarray(predicted[name], dtype=float))
+        low, high = float(np.nanmin([y.min(), yhat.min()])), float(np.nanmax([y.max(), yhat.max()]))
+        ax.plot([low, high], [low, high], color="0.5", lw=0.8, label="y = x")
+        ax.scatter(y, yhat, s=3, alpha=0.5, linewidths=0)
+        _scale_axis(ax, np.concatenate([y, yhat]), "x")
+        _scale_axis(ax, np.concatenate([y, yhat]), "y")
+        unit = display(name).unit
+        text = display(name).symbol + (f" ({unit})" if unit else "")
         if scores is not None and name in scores.index:
-            label += f"\nR² = {scores.loc[name, 'r2']:.5f}"
-        ax.set_title(label, fontsize=8)
-        ax.tick_params(labelsize=7)
-    for ax in list(axes.flat)[n:]:
-        ax.set_visible(False)
-    fig.supxlabel("solver (test split)")
-    fig.supylabel("surrogate")
+            text += f"   R² = {scores.loc[name, 'r2']:.5f}"
+        ax.set_title(text, fontsize=8)
+        ax.set_ylabel("surrogate", fontsize=7)
+        ax.tick_params(labelsize=7, labelbottom=False)
+        ax.grid(True, which="major", alpha=0.3)
+        floor = RELATIVE_FLOOR * float(np.nanmax(np.abs(y))) if y.size else 1.0
+        relative = (yhat - y) / np.maximum(np.abs(y), floor if floor > 0 else 1.0)
+        err_ax.scatter(y, 100.0 * relative, s=3, alpha=0.5, linewidths=0, color="tab:red")
+        err_ax.axhline(0.0, color="0.5", lw=0.8)
+        err_ax.set_xlabel("solver (test split)", fontsize=7)
+        err_ax.set_ylabel("error (%)", fontsize=7)
+        err_ax.tick_params(labelsize=7)
+        err_ax.grid(True, alpha=0.3)
+        if ax.get_xscale() == "linear":
+            # Few ticks: long labels of a linear axis (cxy in kN·s/m) otherwise run into each other.
+            err_ax.xaxis.set_major_locator(MaxNLocator(4))
+    fig.supxlabel(
+        f"error = (surrogate − solver) / |solver|, |solver| floored at {RELATIVE_FLOOR:.0%} of its largest value",
+        fontsize=7,
+    )
     if title:
-        fig.suptitle(title)
-    fig.tight_layout()
+        fig.suptitle(title, fontsize="medium")
     path = Path(path)
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -323,7 +323,8 @@ def write_report(result: UQResult, outdir: str | Path) -> dict[str, Path]:
 
     Files: ``summary.json``, ``statistics.csv``, ``probabilities.csv``, ``sobol.csv`` (when computed),
     ``samples.parquet`` (inputs, outputs, ``outside_training_box``, ``failed``, ``reason``),
-    ``convergence.png``, ``histograms.png``, ``sobol.png``, ``ross_export.json|npz`` (when asked),
+    ``convergence.png``, ``histograms.png``, ``distributions/<output>.png`` (one per output, quantiles
+    named), ``sobol.png``, ``ross_export.json|npz`` (when asked),
     ``report.md`` (the tables in Markdown), ``spec.json``.
 
     Returns
@@ -331,7 +332,7 @@ def write_report(result: UQResult, outdir: str | Path) -> dict[str, Path]:
     dict
         File role -> path.
     """
-    from .plots import plot_convergence, plot_histograms, plot_sobol
+    from .plots import plot_convergence, plot_distribution, plot_histograms, plot_sobol
 
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
@@ -364,6 +365,10 @@ def write_report(result: UQResult, outdir: str | Path) -> dict[str, Path]:
     valid_outputs = ev.outputs.loc[result.valid, names]
     paths["convergence"] = plot_convergence(valid_outputs, out / "convergence.png")
     paths["histograms"] = plot_histograms(valid_outputs, out / "histograms.png")
+    for name in names:
+        paths[f"distribution_{name}"] = plot_distribution(
+            name, valid_outputs[name].to_numpy(dtype=float), out / "distributions" / f"{name}.png"
+        )
     if result.sobol:
         # Only index sets in the study's own distribution share the plot's axes (same inputs).
         same = [s for s in result.sobol if s.inputs == result.sobol[0].inputs]
@@ -392,7 +397,12 @@ def write_report(result: UQResult, outdir: str | Path) -> dict[str, Path]:
             if s.note:
                 lines.append(f"- {s.method}: {s.note}")
         lines += ["", markdown_table(sobol[["output", "input", "method", "first", "total"]], ".3f")]
-    lines += ["", "Figures: convergence.png, histograms.png" + (", sobol.png" if result.sobol else ""), ""]
+    lines += [
+        "",
+        "Figures: convergence.png, histograms.png, distributions/<output>.png"
+        + (", sobol.png" if result.sobol else ""),
+        "",
+    ]
     paths["report"] = out / "report.md"
     paths["report"].write_text("\n".join(lines))
     return paths
