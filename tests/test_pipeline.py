@@ -7,6 +7,7 @@ coarse grid, a short training, a small study) so the chain runs in well under a 
 from __future__ import annotations
 
 import json
+import re
 import sqlite3
 from pathlib import Path
 
@@ -69,6 +70,11 @@ def test_main_job_writes_every_stage_and_tracks_it(tmp_path):
     for heading in ("## Dataset", "## Surrogates", "### nn", "### pce", "## Uncertainty study", "mlflow ui"):
         assert heading in report
     assert "48 ok" in report
+    # Written for the engineer: units in the tables, the probabilities explained, links that work from the folder.
+    assert "(MN/m)" in report and "kN·s/m" in report and "max_abs_error" not in report
+    assert "What the probabilities mean" in report and "surrogate test RMSE" in report
+    links = re.findall(r"\]\(([^)]+)\)", report)
+    assert links and all(not link.startswith("/") and (out / link).exists() for link in links), links
     assert (out / "uq" / "report.md").is_file() and (out / "uq" / "histograms.png").is_file()
     assert list((out / "figures" / "dataset").glob("*.png"))
     assert set(json.loads((out / "timings.json").read_text())) == {"dataset", "surrogates", "uq"}

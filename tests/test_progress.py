@@ -48,12 +48,14 @@ def test_progress_lines_name_epoch_losses_and_eta():
     stream = io.StringIO()
     progress = TrainingProgress(stream, interval=0.0)
     progress.start("nn", 400)
+    progress.epoch("nn", 1, 100, 1e-2, 2e-2, 1, 0, 20)
     progress.epoch("nn", 10, 100, 1e-3, 2e-3, 9, 1, 20)
     progress.done("nn", 75.0)
     lines = stream.getvalue().splitlines()
     assert lines[0] == "fitting nn on 400 rows …"
-    assert "epoch 10/100" in lines[1] and "validation loss 2.000e-03" in lines[1] and "ETA" in lines[1]
-    assert lines[2] == "nn fitted in 1m15s"
+    assert "epoch 10/100" in lines[2] and "validation loss 2.000e-03" in lines[2] and "ETA" in lines[2]
+    assert "ETA" not in lines[1]  # no estimate from the start-up epoch alone
+    assert lines[3] == "nn fitted in 1m15s"
 
 
 def test_format_duration():

@@ -6,7 +6,6 @@ by itself — and writes ``OUT/README.md``, a one-page report that points at eve
 
 from __future__ import annotations
 
-import json
 import os
 import time
 from dataclasses import dataclass
@@ -105,40 +104,6 @@ def run_demo(
 
 
 def _write_report(out: Path, summary, trained, result, uri: str, timings: dict[str, float]) -> Path:
-    from ..uq.study import markdown_table
+    from .report import write_main_report
 
-    lines = ["# hydrobearing main job", ""]
-    lines += [
-        "## Dataset",
-        "",
-        f"`{out / 'data'}` — {summary.total_ok} ok, {summary.total_failed} failed; "
-        "scatter plots in `figures/dataset/`.",
-        "",
-    ]
-    lines += ["## Surrogates (test split)", "", f"Best: **{trained.best}** (highest worst-output R²).", ""]
-    for kind, run in trained.runs.items():
-        scores = run.scores.reset_index().rename(columns={"index": "output"})
-        lines += [f"### {kind}", "", markdown_table(scores), "", f"model: `{run.model_dir}`", ""]
-    lines += [
-        "## Uncertainty study",
-        "",
-        f"Full report: `{out / 'uq' / 'report.md'}` (histograms, convergence, Sobol indices, ROSS export).",
-        "",
-    ]
-    lines += [markdown_table(result.statistics_table()), ""]
-    probs = result.probabilities_table()
-    if len(probs):
-        lines += ["Probabilities:", "", markdown_table(probs), ""]
-    lines += [
-        "## Tracking",
-        "",
-        f"Every run is in MLflow at `{uri}`:",
-        "",
-        f"    mlflow ui --backend-store-uri {uri} --host 127.0.0.1 --port 5000",
-        "",
-    ]
-    lines += ["## Timings (s)", "", json.dumps({k: round(v, 1) for k, v in timings.items()}), ""]
-    path = out / "README.md"
-    path.write_text("\n".join(lines))
-    (out / "timings.json").write_text(json.dumps(timings, indent=2))
-    return path
+    return write_main_report(out, summary, trained, result, uri, timings)

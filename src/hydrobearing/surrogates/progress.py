@@ -43,6 +43,7 @@ class TrainingProgress:
         self._started = 0.0
         self._last = -float("inf")
         self._open_line = False
+        self._first_epoch_end = 0.0
 
     def start(self, kind: str, rows: int) -> None:
         """A surrogate starts fitting on ``rows`` training rows."""
@@ -64,18 +65,29 @@ class TrainingProgress:
         """One epoch done: losses of the standardized targets, the best epoch so far, and the early-stopping
         count (``stale`` epochs without a better validation loss, out of ``patience``)."""
         now = time.perf_counter()
+        if epoch == 1:
+            # The first epoch carries the start-up (threads, deterministic kernels): time the rest from here.
+            self._first_epoch_end = now
         if now - self._last < (0.2 if self._tty else self.interval) and epoch < max_epochs:
             return
         self._last = now
-        per_epoch = (now - self._started) / max(epoch, 1)
-        # Early stopping ends the fit after `patience - stale` more epochs at the soonest, max_epochs at the latest.
-        soonest = per_epoch * max(0, min(patience - stale, max_epochs - epoch))
-        latest = per_epoch * (max_epochs - epoch)
-        self._write(
+        text = (
             f"  {kind} epoch {epoch}/{max_epochs}  train loss {train_loss:.3e}  validation loss {validation_loss:.3e}"
-            f"  best @ {best_epoch}  {per_epoch * 1e3:.0f} ms/epoch  ETA {format_duration(soonest)}"
-            f"–{format_duration(latest)}"
+            f"  best @ {best_epoch}"
         )
+        if epoch > 1:
+            per_epoch = (now - self._first_epoch_end) / (epoch - 1)
+            # Early stopping ends the fit after `patience - stale` more epochs at the soonest, at max_epochs at
+            # the latest.
+            soonest = per_epoch * max(0, min(patience - stale, max_epochs - epoch))
+            latest = per_epoch * (max_epochs - epoch)
+            eta = (
+                format_duration(soonest)
+                if soonest == latest
+                else f"{format_duration(soonest)}–{format_duration(latest)}"
+            )
+            text += f"  {per_epoch * 1e3:.0f} ms/epoch  ETA {eta}"
+        self._write(text)
 
     def done(self, kind: str, seconds: float, detail: str = "") -> None:
         """A surrogate finished fitting in ``seconds``."""
