@@ -87,7 +87,7 @@ def test_chart_groups_follow_their_definitions(chart):
     w = chart["load"]
     assert chart["kxy_bar"] == pytest.approx(chart["kxy"] * CLEARANCE / w, rel=CONVERSION_TOL)
     assert chart["cyy_bar"] == pytest.approx(chart["cyy"] * CLEARANCE * SPEED / w, rel=CONVERSION_TOL)
-    assert chart["min_film_ratio"] == pytest.approx(chart["min_film"] / CLEARANCE, rel=CONVERSION_TOL)
+    assert chart["min_film_bar"] == pytest.approx(chart["min_film"] / CLEARANCE, rel=CONVERSION_TOL)
     assert chart["friction_group"] == pytest.approx(chart["friction_torque"] / (w * CLEARANCE), rel=CONVERSION_TOL)
 
 

@@ -15,8 +15,9 @@ def test_display_units_convert_si_to_engineering_units():
     assert to_display("cyy", 4.1e4) == pytest.approx(41.0)  # kN·s/m
     assert to_display("min_film", 2e-5) == pytest.approx(20.0)  # µm
     assert to_display("max_pressure", 4.8e5) == pytest.approx(0.48)  # MPa
-    assert to_display("side_flow", 1e-6) == pytest.approx(0.06)  # L/min
-    assert label("kxy") == "$K_{xy}$ (MN/m)" and label("eccentricity_ratio") == "eccentricity ratio ε"
+    assert to_display("side_flow", 1e-6) == pytest.approx(0.06)  # l/min
+    assert label("kxy") == "stiffness $K_{xy}$ (MN/m)" and label("eccentricity_ratio") == "eccentricity ratio ε"
+    assert label("kxy_bar") == r"stiffness K F / W $\bar{K}_{xy}$" and label("attitude_angle_deg").endswith("(°)")
     assert display("not_a_column").label == "not_a_column"
 
 

@@ -20,13 +20,9 @@ from typing import Any
 import numpy as np
 
 from ..case import Case, load_case
+from ..config import read_toml
 from ..errors import InvalidParameterError
 from ..studies.chart import CHART_COLUMNS, ChartTable, load_for_sommerfeld, parse_sommerfeld_range
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 #: Default Sommerfeld range of a chart: heavy (ε ≈ 0.9) to light load (ε ≈ 0.05) for a plain bearing.
 DEFAULT_SOMMERFELD = "0.01:10:40"
@@ -78,8 +74,7 @@ def surrogate_chart(case_path: str | Path, sommerfeld: np.ndarray, model: Any, m
     """The design chart of a case from a surrogate (``predict``, ``input_names``, ``output_names``)."""
     import pandas as pd
 
-    with open(case_path, "rb") as f:
-        raw = tomllib.load(f)
+    raw = read_toml(case_path, "case file")
     case = load_case(case_path)
     if case.load is None:
         raise InvalidParameterError("case must give [operation] load for a design chart (the load is swept)")
@@ -106,7 +101,7 @@ def surrogate_chart(case_path: str | Path, sommerfeld: np.ndarray, model: Any, m
         "attitude_angle_deg": ("attitude_angle_deg", np.ones_like(loads)),
         **{f"{n}_bar": (n, f / loads) for n in _K},
         **{f"{n}_bar": (n, f * omega / loads) for n in _C},
-        "min_film_ratio": ("min_film", np.full(loads.shape, 1.0 / f)),
+        "min_film_bar": ("min_film", np.full(loads.shape, 1.0 / f)),
         **{n: (n, np.ones_like(loads)) for n in (*_K, *_C, "min_film")},
     }
     columns = {k: np.full(loads.shape, math.nan) for k in CHART_COLUMNS}
@@ -176,7 +171,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _progress_line(done: int, total: int, s: float) -> None:
-    print(f"\r  point {done}/{total}  S = {s:.3g}", end="" if done < total else "\n", file=sys.stderr, flush=True)
+    # A terminal gets one line, rewritten; a log gets a line every tenth of the points.
+    if sys.stderr.isatty():
+        print(f"\r  point {done}/{total}  S = {s:.3g}", end="" if done < total else "\n", file=sys.stderr, flush=True)
+    elif done == total or done % max(1, total // 10) == 0:
+        print(f"  point {done}/{total}  S = {s:.3g}", file=sys.stderr, flush=True)
 
 
 def _run(args: argparse.Namespace) -> int:

@@ -9,17 +9,12 @@ from __future__ import annotations
 
 import argparse
 import shutil
-import sys
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
+from ..config import read_toml
 from ..errors import InvalidParameterError
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 
 @dataclass(frozen=True)
@@ -40,8 +35,7 @@ def list_examples() -> tuple[Example, ...]:
     """Every shipped case, sorted by name."""
     found = []
     for path in sorted(examples_folder().glob("*.toml")):
-        with path.open("rb") as f:
-            title = str(tomllib.load(f).get("name", ""))
+        title = str(read_toml(path, "example case").get("name", ""))
         found.append(Example(path.stem, title, path))
     return tuple(found)
 

@@ -1,4 +1,5 @@
-"""Figures of a design chart (:mod:`hydrobearing.studies.chart`): ε and φ, K̄, C̄, h_min/F and the friction
+"""Figures of a design chart (a ``ChartTable`` of :mod:`hydrobearing.studies.chart`, taken by its columns:
+plots sit below studies, so this module does not import it): ε and φ, K̄, C̄, h_min/F and the friction
 and flow groups against the Sommerfeld number on a log axis, in the style of Raimondi & Boyd and Someya.
 
 The coefficient charts use a symmetric-log y axis: K̄ and C̄ span decades between heavy and light load,
@@ -10,12 +11,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..studies.chart import ChartTable
 from .units import RPM_PER_RAD_S, label
 
 __all__ = ["CHART_FIGURES", "chart_figures"]
@@ -35,7 +36,7 @@ def _figure(size: tuple[float, float]) -> Figure:
     return fig
 
 
-def _title(fig: Figure, table: ChartTable, what: str) -> None:
+def _title(fig: Figure, table: Any, what: str) -> None:
     rpm = table.speed * RPM_PER_RAD_S
     head = f"{table.name}\n" if table.name else ""
     fig.suptitle(
@@ -45,7 +46,7 @@ def _title(fig: Figure, table: ChartTable, what: str) -> None:
     )
 
 
-def _curve(ax, table: ChartTable, name: str, color: str, band: Mapping[str, np.ndarray] | None, text: str):
+def _curve(ax, table: Any, name: str, color: str, band: Mapping[str, np.ndarray] | None, text: str):
     s = table["sommerfeld"]
     y = table[name]
     ax.plot(s, y, "o-", ms=2.5, lw=1.2, color=color, label=text)
@@ -73,7 +74,7 @@ def _axis(ax, ylabel: str) -> None:
 
 
 def chart_figures(
-    table: ChartTable,
+    table: Any,
     outdir: str | Path,
     *,
     band: Mapping[str, np.ndarray] | None = None,
@@ -119,7 +120,7 @@ def chart_figures(
 
     fig = _figure((12.0, 3.8))
     axes = fig.subplots(1, 3)
-    for ax, name, color in zip(axes, ("min_film_ratio", "friction_group", "flow_group"), _COLORS, strict=False):
+    for ax, name, color in zip(axes, ("min_film_bar", "friction_group", "flow_group"), _COLORS, strict=False):
         _curve(ax, table, name, color, band, label(name))
         _axis(ax, label(name))
         if name == "friction_group":
