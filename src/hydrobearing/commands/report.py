@@ -105,7 +105,7 @@ def probability_sentence(row: Mapping[str, Any], min_film_limit: float | None = 
         return (
             f"- P(whirl unstable) = {value}: the chance that the rotor, at its running speed and with its mass "
             "per bearing, lies beyond Lund's stability threshold for these K and C — a self-excited oil whirl "
-            "would grow. This is the stability verdict (stiffness, damping and mass together); "
+            "would grow. This is the stability verdict (stiffness, damping and mass together). Counted: "
             f"{row.get('description', '')}."
         )
     return f"- P({row.get('description', name)}) = {value}."

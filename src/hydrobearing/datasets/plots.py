@@ -100,7 +100,7 @@ def plot_dataset(
             ax.grid(alpha=0.3)
         axes[0].set_ylabel(label(name))
         fig.suptitle(
-            f"{meta.get('name')}: {display(name).description} against each varied input ({len(ok)} ok samples)",
+            f"{meta.get('name')}: {display(name).title} against each varied input ({len(ok)} ok samples)",
             fontsize="medium",
         )
         path = folder / f"{name}.png"

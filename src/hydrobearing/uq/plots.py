@@ -82,10 +82,11 @@ def _distribution(ax, name: str, values: np.ndarray, bins: int, *, legend: bool)
         value = float(np.quantile(shown, q))
         ax.axvline(value, color="k", lw=0.9, ls=style, label=f"{text} = {value:.4g} {unit}".rstrip())
     ax.set_xlabel(label(name), fontsize=8)
-    ax.set_ylabel(f"probability density (1/{unit})" if unit else "probability density", fontsize=8)
+    per = f"({unit})" if any(c in unit for c in "/·") else unit
+    ax.set_ylabel(f"probability density (1/{per})" if unit else "probability density", fontsize=8)
     ax.ticklabel_format(axis="x", useOffset=False)
     ax.tick_params(labelsize=7)
-    ax.set_title(display(name).description, fontsize=8)
+    ax.set_title(display(name).title, fontsize=8)
     if legend:
         # Above the axes: a histogram fills its whole width.
         ax.legend(fontsize=6, loc="lower left", bbox_to_anchor=(0.0, 1.08), ncol=2, frameon=False)
@@ -124,11 +125,11 @@ def plot_distribution(name: str, values: np.ndarray, path: str | Path, bins: int
         shown = to_display(name, v)
         unit = display(name).unit
         ax.set_title(
-            f"{display(name).description}: mean {shown.mean():.4g} {unit}, std {shown.std(ddof=1):.3g} {unit}"
+            f"{display(name).title}: mean {shown.mean():.4g} {unit}, std {shown.std(ddof=1):.3g} {unit}"
             f" ({v.size} samples)",
             fontsize=8,
         )
-    fig.suptitle(f"Distribution of {display(name).text}", fontsize="medium")
+    fig.suptitle(f"Distribution of the {display(name).title}", fontsize="medium")
     return _save(fig, path)
 
 
@@ -175,7 +176,9 @@ def plot_sobol(indices: list[SobolIndices], path: str | Path) -> Path:
         ax.set_xticks(x, input_labels, rotation=30, fontsize=7, ha="right")
         ax.axhline(0.0, color="0.4", lw=0.6)
         low = min(-0.05, float(np.nanmin([np.nanmin(s.first) for s in indices])) - 0.05)
-        ax.set_ylim(low, 1.1)
+        highs = [float(np.nanmax(s.total_ci[1])) for s in indices if s.total_ci is not None]
+        highs += [float(np.nanmax(s.first_ci[1])) for s in indices if s.first_ci is not None]
+        ax.set_ylim(low, max([1.1, *[h + 0.05 for h in highs]]))
         ax.set_ylabel("Sobol index", fontsize=8)
         ax.tick_params(labelsize=7)
         ax.set_title(display(out).symbol, fontsize=9)
