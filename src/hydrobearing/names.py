@@ -162,8 +162,8 @@ OUTPUTS: dict[str, Output] = {
         Output("min_film", "m", "minimum film", "h_min", dimensionless="min_film_bar", display=_MICRO),
         Output("min_film_bar", "", "minimum film over clearance", "h_min/F"),
         # The design charts' groups (docs/conventions.md, "Dimensionless groups"); R = R_o, f = T / (W R).
-        Output("friction_group", "", "friction group (R/F) f", "(R/F) f"),
-        Output("flow_group", "", "side-flow group Q / (R F ω L)", "Q/(RFωL)"),
+        Output("friction_group", "", "friction group", "(R/F) f"),
+        Output("flow_group", "", "side-flow group", "Q / (R F ω L)"),
         Output("max_pressure", "Pa", "peak pressure", "p_max", display=Display("MPa", 1e-6)),
         Output("friction_torque", "N·m", "friction torque", "T_f"),
         Output("power_loss", "W", "power loss", "P"),

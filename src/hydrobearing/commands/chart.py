@@ -22,6 +22,7 @@ import numpy as np
 from ..case import Case, load_case
 from ..config import read_toml
 from ..errors import InvalidParameterError
+from ..plots.chart import OUTSIDE_MESSAGE
 from ..studies.chart import CHART_COLUMNS, ChartTable, load_for_sommerfeld, parse_sommerfeld_range
 
 #: Default Sommerfeld range of a chart: heavy (ε ≈ 0.9) to light load (ε ≈ 0.05) for a plain bearing.
@@ -129,7 +130,7 @@ def surrogate_chart(case_path: str | Path, sommerfeld: np.ndarray, model: Any, m
             band_label = "no band: the surrogate reports no uncertainty and no test metrics were found"
     outside = int(np.asarray(predicted.get("outside_training_box", np.zeros(loads.size, bool))).sum())
     messages = tuple(
-        "outside the training box" if flag else ""
+        OUTSIDE_MESSAGE if flag else ""
         for flag in np.asarray(predicted.get("outside_training_box", np.zeros(loads.size, bool)))
     )
     b = case.bearing
@@ -200,7 +201,7 @@ def _run(args: argparse.Namespace) -> int:
             note += f"; {chart.outside} of {len(table)} points lie outside the surrogate's training box"
     csv_path = table.to_csv(out / "chart.csv")
     paths = chart_figures(table, out, band=band, band_label=band_label)
-    failed = [m for m in table.message if m and m != "outside the training box"]
+    failed = [m for m in table.message if m and m != OUTSIDE_MESSAGE]
     print(f"wrote {csv_path} and {len(paths)} figures in {out}")
     if note:
         print(note)

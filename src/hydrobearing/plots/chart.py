@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .units import RPM_PER_RAD_S, label
+from .units import RPM_PER_RAD_S, display, label
 
 __all__ = ["CHART_FIGURES", "chart_figures"]
 
@@ -27,6 +27,8 @@ DPI = 120
 #: Linear range of the symmetric-log coefficient axes: |K̄|, |C̄| below 1 are drawn linearly (the cross
 #: terms pass through zero there), above it logarithmically.
 SYMLOG_LINTHRESH = 1.0
+#: ``message`` of a chart row the surrogate answered from outside its training box (drawn with a cross).
+OUTSIDE_MESSAGE = "outside the training box"
 _COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
 
 
@@ -39,9 +41,13 @@ def _figure(size: tuple[float, float]) -> Figure:
 def _title(fig: Figure, table: Any, what: str) -> None:
     rpm = table.speed * RPM_PER_RAD_S
     head = f"{table.name}\n" if table.name else ""
+    source = str(table.source)
+    if source.startswith("surrogate "):
+        # The model's folder name, not its whole path: the path is in the command's output.
+        source = "surrogate " + Path(source.split(" ", 1)[1].rstrip("/")).name
     fig.suptitle(
-        f"{head}{what} — L/D = {table.length_to_diameter:.3g}, ω = {table.speed:.4g} rad/s ({rpm:.0f} rpm), "
-        f"from the {table.source}",
+        f"{head}{what}\nL/D = {table.length_to_diameter:.3g}, ω = {table.speed:.4g} rad/s ({rpm:.0f} rpm), "
+        f"from the {source}",
         fontsize="medium",
     )
 
@@ -50,20 +56,31 @@ def _curve(ax, table: Any, name: str, color: str, band: Mapping[str, np.ndarray]
     s = table["sommerfeld"]
     y = table[name]
     ax.plot(s, y, "o-", ms=2.5, lw=1.2, color=color, label=text)
+    outside = np.array([m == OUTSIDE_MESSAGE for m in table.message], dtype=bool)
+    if outside.any():
+        ax.plot(s[outside], y[outside], "x", ms=5, color="k", zorder=3)
     if band is not None and name in band:
         half = np.asarray(band[name], float)
         ax.fill_between(s, y - half, y + half, color=color, alpha=0.2, lw=0)
 
 
-def _band_legend(ax, band_label: str | None) -> None:
+def _band_legend(ax, table: Any, band_label: str | None, *, below: bool = False) -> None:
     handles, labels = ax.get_legend_handles_labels()
+    if any(m == OUTSIDE_MESSAGE for m in table.message):
+        from matplotlib.lines import Line2D
+
+        handles.append(Line2D([], [], marker="x", ls="", color="k"))
+        labels.append("outside the training box")
     if band_label:
         from matplotlib.patches import Patch
 
         handles.append(Patch(color="0.6", alpha=0.35, lw=0))
         labels.append(band_label)
     # Outside the axes: the curves fill the whole S range.
-    ax.legend(handles, labels, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    if below:
+        ax.legend(handles, labels, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=1, frameon=False)
+    else:
+        ax.legend(handles, labels, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
 
 
 def _axis(ax, ylabel: str) -> None:
@@ -90,7 +107,7 @@ def chart_figures(
     paths: dict[str, Path] = {}
     label_of_band = band_label if band else None
 
-    fig = _figure((10.0, 4.0))
+    fig = _figure((10.0, 4.0 if band is None and not any(table.message) else 5.2))
     a1, a2 = fig.subplots(1, 2)
     _curve(a1, table, "eccentricity_ratio", _COLORS[0], band, "ε")
     _axis(a1, label("eccentricity_ratio"))
@@ -98,8 +115,8 @@ def chart_figures(
     _curve(a2, table, "attitude_angle_deg", _COLORS[1], band, "φ")
     _axis(a2, label("attitude_angle_deg"))
     for ax in (a1, a2):
-        if label_of_band:
-            _band_legend(ax, label_of_band)
+        if label_of_band or OUTSIDE_MESSAGE in table.message:
+            _band_legend(ax, table, label_of_band, below=True)
     _title(fig, table, "eccentricity and attitude against S")
     paths[CHART_FIGURES[0]] = _save(fig, out / CHART_FIGURES[0])
 
@@ -110,11 +127,11 @@ def chart_figures(
         fig = _figure((8.0, 4.6))
         ax = fig.subplots()
         for name, color in zip(names, _COLORS, strict=True):
-            _curve(ax, table, name, color, band, label(name))
+            _curve(ax, table, name, color, band, display(name).symbol)
         _axis(ax, what + " (symmetric log)")
         ax.set_yscale("symlog", linthresh=SYMLOG_LINTHRESH)
         ax.axhline(0.0, color="0.5", lw=0.6)
-        _band_legend(ax, label_of_band)
+        _band_legend(ax, table, label_of_band)
         _title(fig, table, what.split(" = ")[0] + " against S")
         paths[file] = _save(fig, out / file)
 
@@ -123,7 +140,8 @@ def chart_figures(
     for ax, name, color in zip(axes, ("min_film_bar", "friction_group", "flow_group"), _COLORS, strict=False):
         _curve(ax, table, name, color, band, label(name))
         _axis(ax, label(name))
-        if name == "friction_group":
+        values = table[name]
+        if name == "friction_group" and np.any(np.isfinite(values) & (values > 0)):
             ax.set_yscale("log")
         if label_of_band and name in (band or {}):
             ax.legend(fontsize=7, loc="best")
