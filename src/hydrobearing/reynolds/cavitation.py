@@ -201,9 +201,9 @@ class GumbelCavitation(CavitationModel):
     """Half-Sommerfeld: solve over the whole film, clip at p_cav where integrated (the seed paper's model)."""
 
     name = "gumbel"
-    #: From the grid study in the README (benchmarks/sample.py): the coarsest grid at which ε, φ and every
-    #: coefficient (each against the largest entry of its matrix) are within 1 % of the grid four times finer in
-    #: each direction, on the paper's three cases.
+    #: From the grid study in docs/equilibrium-coefficients.md (benchmarks/sample.py): the coarsest grid at
+    #: which ε, φ and every coefficient (each against the largest entry of its matrix) are within 1 % of the grid
+    #: four times finer in each direction, on the paper's three cases.
     default_grid = (64, 16)
     clips_solution = True
 

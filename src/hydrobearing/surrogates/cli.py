@@ -9,7 +9,6 @@ import sys
 from pathlib import Path
 
 from ..errors import InvalidParameterError
-
 from ..names import INPUTS
 from .scaling import INPUTS as SURROGATE_INPUTS
 
