@@ -1,11 +1,14 @@
-"""``hydrobearing train CONFIG`` and ``hydrobearing predict MODEL --speed … --load …``."""
+"""``hydrobearing train CONFIG`` and ``hydrobearing predict MODEL --speed … --load …`` (one query on flags) or
+``hydrobearing predict MODEL --input FILE.csv|.parquet [--output FILE.csv|.parquet]`` (a batch)."""
 
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from .. import _json
+from ..errors import InvalidParameterError
 from ..names import INPUTS
 from .scaling import INPUTS as SURROGATE_INPUTS
 
@@ -32,17 +35,24 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     train.add_argument("--no-tracking", action="store_true", help="do not log to MLflow")
     train.add_argument("--output-dir", default=None, help="where models and figures go (default: config)")
     train.add_argument("--dataset", default=None, help="dataset directory (default: the config's)")
+    train.add_argument("--no-progress", action="store_true", help="no progress display (epochs, losses, ETA)")
     train.set_defaults(func=_train)
 
     predict = subparsers.add_parser(
         "predict",
-        help="query a trained surrogate",
-        description="Predict ε, φ, K (N/m) and C (N·s/m) with a trained surrogate. Each input flag takes "
-        "one or more values; single values are repeated to the longest list.",
+        help="query a trained surrogate: values on flags, or a CSV/Parquet batch (--input FILE)",
+        description="Predict ε, φ, K (N/m), C (N·s/m) and h_min (m) with a trained surrogate. Either give the "
+        "inputs on flags (each takes one or more values; single values are repeated to the longest list), or "
+        "a whole batch with --input FILE.csv|.parquet (one row per query, one column per input, SI units; "
+        "other columns are carried through) and --output FILE.csv|.parquet for the inputs with the predictions.",
     )
     predict.add_argument("model", help="model directory or MLflow URI (models:/NAME@ALIAS, runs:/ID/model)")
     for name, (flag, text) in _INPUT_FLAGS.items():
         predict.add_argument(flag, dest=name, type=float, nargs="+", default=None, help=text)
+    predict.add_argument("--input", metavar="FILE", default=None, help="batch of queries, .csv or .parquet")
+    predict.add_argument(
+        "--output", metavar="FILE", default=None, help="write inputs and predictions here, .csv or .parquet"
+    )
     predict.add_argument("--tracking-uri", default=None, help="MLflow tracking URI for models:/ and runs:/")
     predict.add_argument("--json", action="store_true", help="print JSON records instead of a table")
     predict.set_defaults(func=_predict)
@@ -52,6 +62,7 @@ def _train(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
     from .config import load_config
+    from .progress import TrainingProgress
     from .train import train
 
     config = load_config(args.config)
@@ -63,6 +74,7 @@ def _train(args: argparse.Namespace) -> int:
         output_dir=args.output_dir,
         tracking=False if args.no_tracking else None,
         config_path=args.config,
+        progress=None if args.no_progress else TrainingProgress(),
     )
     sizes = result.sizes
     print(
@@ -80,33 +92,96 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
-def _predict(args: argparse.Namespace) -> int:
+_TABLE_SUFFIXES = (".csv", ".parquet")
+
+
+def _check_table_path(flag: str, path: str) -> Path:
+    suffix = Path(path).suffix.lower()
+    if suffix not in _TABLE_SUFFIXES:
+        raise InvalidParameterError(f"{flag} must name a .csv or .parquet file; got {path!r}")
+    return Path(path)
+
+
+def _read_batch(path: str, input_names: tuple[str, ...]):
+    import pandas as pd
+
+    file = _check_table_path("--input", path)
+    if not file.is_file():
+        raise InvalidParameterError(f"--input must be an existing file; got {path!r}")
+    frame = pd.read_parquet(file) if file.suffix.lower() == ".parquet" else pd.read_csv(file)
+    missing = [n for n in input_names if n not in frame.columns]
+    if missing:
+        raise InvalidParameterError(
+            f"--input {path} lacks the column(s) {', '.join(missing)}; this model needs {', '.join(input_names)} (SI)"
+        )
+    if len(frame) == 0:
+        raise InvalidParameterError(f"--input {path} holds no rows")
+    return frame
+
+
+def _flag_batch(args: argparse.Namespace, input_names: tuple[str, ...]):
     import numpy as np
     import pandas as pd
 
-    from ..errors import InvalidParameterError
-    from . import load
-
-    model = load(args.model, tracking_uri=args.tracking_uri)
     given = {name: getattr(args, name) for name in _INPUT_FLAGS if getattr(args, name) is not None}
-    missing = [_INPUT_FLAGS[n][0] for n in model.input_names if n not in given]
+    missing = [_INPUT_FLAGS[n][0] for n in input_names if n not in given]
     if missing:
-        raise InvalidParameterError(f"this model needs {' '.join(missing)} (inputs {list(model.input_names)})")
-    unused = [_INPUT_FLAGS[n][0] for n in given if n not in model.input_names]
+        raise InvalidParameterError(
+            f"this model needs {' '.join(missing)}, or --input FILE.csv|.parquet (inputs {list(input_names)})"
+        )
+    unused = [_INPUT_FLAGS[n][0] for n in given if n not in input_names]
     if unused:
-        raise InvalidParameterError(f"this model does not take {' '.join(unused)} (inputs {list(model.input_names)})")
+        raise InvalidParameterError(f"this model does not take {' '.join(unused)} (inputs {list(input_names)})")
     n = max(len(v) for v in given.values())
     if any(len(v) not in (1, n) for v in given.values()):
         raise InvalidParameterError("input flags must give one value or the same number of values")
-    frame = pd.DataFrame({name: np.resize(np.asarray(given[name], float), n) for name in model.input_names})
-    result = pd.concat([frame, model.predict(frame)], axis=1)
-    if args.json:
+    return pd.DataFrame({name: np.resize(np.asarray(given[name], float), n) for name in input_names})
+
+
+def _predict(args: argparse.Namespace) -> int:
+    import pandas as pd
+
+    from . import load
+
+    if args.input is not None:
+        flags = [_INPUT_FLAGS[n][0] for n in _INPUT_FLAGS if getattr(args, n) is not None]
+        if flags:
+            raise InvalidParameterError(
+                f"give the inputs either on flags or in --input, not both (got {' '.join(flags)})"
+            )
+    if args.output is not None:
+        _check_table_path("--output", args.output)
+    model = load(args.model, tracking_uri=args.tracking_uri)
+    if args.input is not None:
+        frame = _read_batch(args.input, tuple(model.input_names))
+        queries = frame[list(model.input_names)].astype(float).reset_index(drop=True)
+        extra = frame.drop(columns=list(model.input_names)).reset_index(drop=True)
+    else:
+        queries = _flag_batch(args, tuple(model.input_names))
+        extra = pd.DataFrame(index=queries.index)
+    predicted = model.predict(queries).reset_index(drop=True)
+    result = pd.concat([extra, queries, predicted], axis=1)
+    outside = int(result["outside_training_box"].sum())
+    if args.output is not None:
+        out = Path(args.output)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        if out.suffix.lower() == ".parquet":
+            result.to_parquet(out, index=False)
+        else:
+            result.to_csv(out, index=False)
+        # stdout stays machine-readable with --json: the summary goes to stderr then.
+        stream = sys.stderr if args.json else sys.stdout
+        print(f"wrote {len(result)} predictions to {out}", file=stream)
+    elif args.json:
         print(_json.dumps(result.to_dict(orient="records"), what="the prediction", indent=2))
     else:
-        with pd.option_context("display.width", 200, "display.max_columns", None):
+        with pd.option_context("display.width", 200, "display.max_columns", None, "display.max_rows", 200):
             print(result.to_string(index=False, float_format=lambda v: f"{v:.6g}"))
-    if result["outside_training_box"].any():
+    if outside:
         # stdout holds only the table or the JSON; the warning goes to stderr.
-        n_out = int(result["outside_training_box"].sum())
-        print(f"warning: {n_out} row(s) outside the training box {model.bounds}", file=sys.stderr)
+        print(
+            f"warning: {outside} of {len(result)} row(s) outside the training box {model.bounds}; "
+            "their outside_training_box is true",
+            file=sys.stderr,
+        )
     return 0
