@@ -5,6 +5,7 @@ Module map (each imports only those above it):
 - ``grid``          the uniform (θ, z) grid, its faces and quadrature weights
 - ``fluid``         the lubricant (viscosity)
 - ``film``          curved-film coefficients C0, C1, C2 in their stable form, and the classical limit
+- ``factor``        direct solves on a film set, reusing one factorization across nearby sets (bordered)
 - ``cavitation``    one strategy per cavitation model (solve, warm start, default grid, linearized treatment)
   and the registry from the ``[model] cavitation`` name to it
 - ``options``       model options: film and cavitation model, boundary pressures, tolerances

@@ -143,7 +143,7 @@ class CavitationSolve:
     raw_pressure : (n,) Pa — the linear solution (Gumbel) or the LCP solution (Reynolds)
     pressure : (n,) Pa — the physical field on the unknowns (Gumbel: clipped at p_cav)
     active : (n,) bool — unknowns solved by ``factor``; the linearized problems solve on them
-    factor : :class:`~hydrobearing.reynolds.factor.FilmFactor` solving ``matrix[active][:, active]``
+    factor : a :class:`~hydrobearing.reynolds.factor.FilmFactor` solving ``matrix[active][:, active]``
     iterations, factorizations : work counts; solves : triangular solve columns; residual, converged, message :
     outcome
     """
@@ -259,7 +259,7 @@ class ReynoldsCavitation(CavitationModel):
         # few nodes, so the active-set iteration converges in one or two steps instead of three to five, and
         # those steps reuse the first factorization (a bordered solve).
         old = solution.problem
-        if old.grid == problem.grid and old.pattern.n_free == problem.pattern.n_free:
+        if old is problem or old == problem:
             return ~np.asarray(solution.active)
         # Another grid (the nested-iteration start): the nearest node's state, which misses the rupture line by
         # at most a coarse cell — the active-set iteration moves it from there.

@@ -44,19 +44,20 @@ def factorize(matrix: sp.spmatrix):
 class FilmFactor:
     """A solver for A_FF x = r on the film set ``film`` of a symmetric matrix A (n × n).
 
-    film : (n,) bool; base : indices of the factorized set F0; lu : SuperLU of A[F0][:, F0]; added : indices
-    of G; removed : positions of R within ``base``; border : B restricted to the added nodes' couplings,
-    sparse (n0 × |G|); z : A_00⁻¹ [A_0G, E_R] (n0 × m); schur : LU of the m × m Schur matrix (None when m = 0).
-    factorizations : sparse factorizations made to build it (0 when it reused a base); solves : triangular
-    solve columns spent building it.
+    matrix : the matrix A (sparse; a bordered factor is built only on the same object); film : (n,) bool;
+    base : indices of the factorized set F0; lu : SuperLU of A[F0][:, F0]; added : indices of G; removed :
+    positions of R within ``base``; border : A_0G, dense (n0 × |G|); z : A_00⁻¹ [A_0G, E_R] (n0 × m); schur :
+    LU of the m × m Schur matrix (None when m = 0); factorizations : sparse factorizations made to build it
+    (0 when it reused a base); solves : triangular solve columns spent building it.
     """
 
+    matrix: sp.spmatrix
     film: np.ndarray
     base: np.ndarray
     lu: object
     added: np.ndarray
     removed: np.ndarray
-    border: sp.csc_matrix | None
+    border: np.ndarray | None
     z: np.ndarray | None
     schur: tuple | None
     factorizations: int
@@ -71,10 +72,11 @@ class FilmFactor:
         return int(self.added.size + self.removed.size)
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
-        """x with A_FF x_F = rhs_F and x = 0 outside the film set; ``rhs`` is (n,) over all unknowns."""
+        """x with A_FF x_F = rhs_F and x = 0 outside the film set; ``rhs`` is (n,) or (n, k) over all unknowns
+        (k right-hand sides solved at once)."""
         rhs = np.asarray(rhs, float)
         u = self.lu.solve(rhs[self.base])
-        out = np.zeros(self.n)
+        out = np.zeros(rhs.shape)
         if self.schur is None:
             out[self.base] = u
             return out
@@ -91,12 +93,12 @@ class FilmFactor:
 def factor_film(matrix: sp.spmatrix, film: np.ndarray, previous: FilmFactor | None = None) -> FilmFactor:
     """A :class:`FilmFactor` of ``matrix`` (symmetric; CSR is fastest to slice) on ``film`` (n,) bool.
 
-    With ``previous`` (a factor of the same matrix) whose base differs from ``film`` by at most
+    With ``previous`` (a factor of the same matrix object) whose base differs from ``film`` by at most
     :data:`MAX_BORDER` nodes, its factorization is reused through the bordered system; otherwise ``film`` is
     factorized.
     """
     film = np.asarray(film, bool)
-    if previous is not None:
+    if previous is not None and previous.matrix is matrix:
         in_base = np.zeros(film.size, bool)
         in_base[previous.base] = True
         added = np.flatnonzero(film & ~in_base)
@@ -106,9 +108,9 @@ def factor_film(matrix: sp.spmatrix, film: np.ndarray, previous: FilmFactor | No
     base = np.flatnonzero(film)
     # The whole set (Gumbel, the unconstrained start) needs no slicing: sparse fancy indexing costs more than the
     # factorization of a small grid.
-    lu = factorize(matrix if base.size == film.size else matrix[base][:, base])
+    lu = factorize(matrix if base.size == film.size else matrix.tocsr()[base][:, base])
     empty = np.zeros(0, np.int64)
-    return FilmFactor(film, base, lu, empty, empty, None, None, None, factorizations=1, solves=0)
+    return FilmFactor(matrix, film, base, lu, empty, empty, None, None, None, factorizations=1, solves=0)
 
 
 def _bordered(
@@ -119,17 +121,18 @@ def _bordered(
     removed = np.searchsorted(base, removed_nodes)
     g, k = added.size, removed.size
     if g + k == 0:
-        return FilmFactor(film, base, lu, added, removed, None, None, None, factorizations=0, solves=0)
-    border = sp.csc_matrix(matrix[base][:, added]) if g else sp.csc_matrix((n0, 0))
+        return FilmFactor(matrix, film, base, lu, added, removed, None, None, None, factorizations=0, solves=0)
+    # The added nodes' rows, dense (g ≤ MAX_BORDER rows): A_0G = rows[:, base]ᵀ by symmetry, A_GG = rows[:, added].
+    # Slicing rows of a CSR matrix is cheap; slicing its columns is not.
+    rows = matrix.tocsr()[added].toarray() if g else np.zeros((0, film.size))
     b = np.zeros((n0, g + k))
-    if g:
-        b[:, :g] = border.toarray()
+    b[:, :g] = rows[:, base].T
     b[removed, g + np.arange(k)] = 1.0
     z = lu.solve(b)
     if z.ndim == 1:
         z = z[:, None]
     schur = b.T @ z
-    if g:
-        schur[:g, :g] -= matrix[added][:, added].toarray()
+    schur[:g, :g] -= rows[:, added]
     factor = la.lu_factor(schur, check_finite=False)
-    return FilmFactor(film, base, lu, added, removed, border, z, factor, factorizations=0, solves=g + k)
+    border = np.ascontiguousarray(b[:, :g])
+    return FilmFactor(matrix, film, base, lu, added, removed, border, z, factor, factorizations=0, solves=g + k)

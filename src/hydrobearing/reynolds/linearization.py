@@ -82,18 +82,17 @@ def force_sensitivity(solution: PressureSolution, velocity: bool = True) -> Forc
         base - solution.options.p_cav, grid, bearing.rotor_radius, op.theta_edge, op.prescribed
     )
     unknown = op.free >= 0
-    dfdq = np.empty((2, 2))
+    columns = []
     for k in range(2):
         derivative = _scaled(
             plus, minus, step, np.broadcast_to(t_grad[k], grid.shape), np.broadcast_to(z_grad[k], shift_z.shape)
         )
-        dr = stencil_residual(derivative, base, grid, solution.velocity).ravel()[unknown]
-        dfdq[:, k] = _force_of_free(gradient, solution, solution.solve_linear(-dr))
-    solves = 2
-    dfdv = None
+        columns.append(-stencil_residual(derivative, base, grid, solution.velocity).ravel()[unknown])
     if velocity:
-        dfdv = np.empty((2, 2))
-        for k, part in enumerate((op.rhs_squeeze_x, op.rhs_squeeze_y)):
-            dfdv[:, k] = _force_of_free(gradient, solution, solution.solve_linear(part))
-        solves += 2
-    return ForceSensitivity(dfdq, dfdv, solves)
+        columns += [op.rhs_squeeze_x, op.rhs_squeeze_y]
+    # All right-hand sides in one block solve: one pass through the factor (or one block CG) instead of 2–4.
+    dp = solution.solve_linear(np.column_stack(columns))
+    df = np.column_stack([_force_of_free(gradient, solution, dp[:, k]) for k in range(len(columns))])
+    dfdq = df[:, :2]
+    dfdv = df[:, 2:] if velocity else None
+    return ForceSensitivity(dfdq, dfdv, len(columns))

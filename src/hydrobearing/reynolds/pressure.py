@@ -1,4 +1,4 @@
-"""The pressure field for one rotor position: assemble, factorize once, solve (and keep the factor).
+"""The pressure field for one rotor state: assemble, factorize once, solve (and keep the factor).
 
 :func:`solve_pressure` returns a :class:`PressureSolution` that carries the assembled operator and the sparse
 LU of the system it finally solved, so the linearized problems of the dynamic coefficients and of the
@@ -31,7 +31,7 @@ class PressureSolution:
     film_thickness : (n_theta, n_z) m
     active : (n_free,) bool — unknowns solved by ``factor`` (all of them for Gumbel, the film region for
         Reynolds); the others sit at p_cav. The linearized problems solve on this set.
-    factor : :class:`~hydrobearing.reynolds.factor.FilmFactor` solving ``operator.matrix[active][:, active]``
+    factor : a :class:`~hydrobearing.reynolds.factor.FilmFactor` solving ``operator.matrix[active][:, active]``
     iterations : cavitation iterations (0 for Gumbel); factorizations : sparse factorizations; solves :
         triangular solve columns
     residual : complementarity residual (0 for Gumbel); converged, message : outcome
@@ -91,8 +91,8 @@ class PressureSolution:
         return self.grid.z
 
     def solve_linear(self, rhs_free: np.ndarray) -> np.ndarray:
-        """Solve the final system for a new right-hand side over all unknowns; returns a (n_free,) vector that is
-        zero outside ``active``. One triangular solve, no factorization."""
+        """Solve the final system for new right-hand sides over all unknowns, (n_free,) or (n_free, k); the
+        result is zero outside ``active``. No factorization: one (block) pass through the kept factor."""
         return self.factor.solve(rhs_free)
 
 
