@@ -9,7 +9,8 @@ Run: ``OMP_NUM_THREADS=1 python benchmarks/sample.py [--quick] [--units-only]``.
 1. Cost per sample on the paper's elliptical case (R_o = 0.015 m, F = 90 µm, L = 0.02 m, W = 100 N,
    μ = 0.05449 Pa·s, ω = 261.8 rad/s, m = 0.4) from a cold start, for several grids, both cavitation models
    and both coefficient methods: wall time (best of ``REPEATS``, one core), Newton iterations, pressure
-   solves, factorizations (Reynolds cavitation refactorizes once per active-set iteration).
+   solves, factorizations (the Reynolds active-set iterations of one pressure solve share one factorization
+   while the set moves by at most reynolds.factor.MAX_BORDER nodes).
 2. Grid study: for each of the paper's cases (elliptical m = 0.4; worn d0 = 50 µm, γ = 10°, its own operating
    point; cylindrical, the comparison case at 261.8 rad/s) and each cavitation model, the largest relative
    difference of ε, φ and each of the eight coefficients between a grid and the grid four times finer in

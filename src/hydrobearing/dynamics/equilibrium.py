@@ -260,16 +260,16 @@ def find_equilibrium(
     if initial is not None:
         q = initial.with_velocity(0.0, 0.0)
     else:
-        coarse_problem_ = coarse_problem(problem)
+        start_problem = coarse_problem(problem)
         # The start only needs the bore's gap to a fraction of F: scan it on the coarse grid when there is one.
-        q = initial_guess(coarse_problem_ or problem, speed, load_vec, tilt or (0.0, 0.0))
-        if coarse_problem_ is not None:
+        q = initial_guess(start_problem or problem, speed, load_vec, tilt or (0.0, 0.0))
+        if start_problem is not None:
             # Nested iteration: the equilibrium on a grid 4× coarser each way costs ~1/16 of a fine iteration per
             # step and lands within a few % of the fine one, where Newton is already quadratic — measured on the
             # paper's cases, 3 fine iterations instead of 5.
             try:
                 coarse = find_equilibrium(
-                    coarse_problem_,
+                    start_problem,
                     speed,
                     w,
                     load_angle,
@@ -288,7 +288,7 @@ def find_equilibrium(
                 if coarse.converged and _film_at(problem, q.at(*coarse.position)) > floor:
                     q = q.at(*coarse.position)
                     start_solution = coarse.solution  # its cavitated set starts the first fine solve
-                    grid = coarse_problem_.grid
+                    grid = start_problem.grid
                     start_message = f" (started from a {grid.n_theta}x{grid.n_z} grid)"
 
     def solve(state: RotorState, previous: PressureSolution | None) -> PressureSolution:
