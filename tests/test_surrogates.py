@@ -263,7 +263,9 @@ def test_rows_outside_the_training_box_are_flagged(nn_model):
     above = list(centre)
     above[0] = bounds["speed"][1] * 1.01
     below = list(centre)
-    below[3] = -1e-6
+    # Below the box but physically possible: an impossible value (a negative wear depth) is refused, not
+    # flagged (tests/test_hostile_*.py).
+    below[0] = bounds["speed"][0] * 0.99
     flags = nn_model.predict(np.array([centre, above, below]))["outside_training_box"].tolist()
     assert flags == [False, True, True]
 
