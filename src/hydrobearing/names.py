@@ -128,6 +128,77 @@ INPUTS: dict[str, Input] = {
     )
 }
 
+
+@dataclass(frozen=True)
+class Group:
+    """One dimensionless group of the similarity solution (docs/conventions.md, "Dimensionless groups").
+
+    name : the key (a dataset input that sets ``sets`` from the rest of the case, and a surrogate's group)
+    formula : how it is formed from the inputs, for messages
+    sets : the dimensional input a dataset design sets from it ("" for a group that is an input itself)
+    low, high, closed : valid range
+    """
+
+    name: str
+    symbol: str
+    formula: str
+    sets: str
+    low: float
+    high: float
+    closed: str
+    description: str
+
+    @property
+    def range(self) -> tuple[float, float, str]:
+        return self.low, self.high, self.closed
+
+
+GROUPS: dict[str, Group] = {
+    g.name: g
+    for g in (
+        Group(
+            "sommerfeld_number",
+            "S",
+            "S = viscosity·speed·length·stator_radius³/(π·load·clearance²)",
+            "load",
+            0.0,
+            _INF,
+            "neither",
+            "Sommerfeld number",
+        ),
+        Group(
+            "length_to_diameter",
+            "L/D",
+            "L/D = length/(2·stator_radius)",
+            "length",
+            0.0,
+            _INF,
+            "neither",
+            "length over diameter",
+        ),
+        Group(
+            "clearance_ratio",
+            "F/R",
+            "F/R = clearance/stator_radius",
+            "clearance",
+            0.0,
+            1.0,
+            "neither",
+            "clearance over radius",
+        ),
+        Group(
+            "wear_ratio",
+            "d0/F",
+            "d0/F = wear_depth/clearance",
+            "wear_depth",
+            0.0,
+            _INF,
+            "left",
+            "wear depth over clearance",
+        ),
+    )
+}
+
 _MN_M = Display("MN/m", 1e-6)
 _KNS_M = Display("kN·s/m", 1e-3)
 

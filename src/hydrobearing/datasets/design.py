@@ -71,8 +71,8 @@ def design_inputs(spec: DatasetSpec) -> pd.DataFrame:
     -------
     DataFrame
         ``sample_id`` (int64, 0 … n − 1) then one float64 column per input, in the spec's order and
-        units; varied inputs scaled linearly from the unit design onto ``[low, high]``, fixed inputs
-        constant.
+        units; varied inputs scaled linearly from the unit design onto ``[low, high]`` (geometrically for
+        ``design.log_inputs``), fixed inputs constant.
     """
     varied = spec.varied
     unit = unit_design(spec.design, len(varied))
@@ -83,8 +83,13 @@ def design_inputs(spec: DatasetSpec) -> pd.DataFrame:
             columns[inp.name] = np.full(spec.n_samples, inp.low)
         else:
             u = unit[:, col_of[inp.name]]
-            # low + u (high - low) keeps both ends exact for the grid (u = 0 and u = 1).
-            columns[inp.name] = inp.low + u * (inp.high - inp.low)
+            if inp.name in spec.design.log_inputs:
+                # Geometric: uniform in log(x) over [log low, log high].
+                columns[inp.name] = inp.low * (inp.high / inp.low) ** u
+                columns[inp.name][u == 0.0] = inp.low
+            else:
+                # low + u (high - low) keeps both ends exact for the grid (u = 0 and u = 1).
+                columns[inp.name] = inp.low + u * (inp.high - inp.low)
             if spec.design.method == "grid":
                 columns[inp.name][u == 1.0] = inp.high
     return pd.DataFrame(columns)

@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 
 from .._json import infinite_keys
-from ..errors import HydrobearingError
-from ..names import COUNTS, DATASET_OUTPUTS, INPUTS, unit
+from ..errors import HydrobearingError, InvalidParameterError
+from ..names import COUNTS, DATASET_OUTPUTS, GROUPS, INPUTS, unit
 
 Evaluator = Callable[[dict, bool], tuple[dict, "dict[str, np.ndarray] | None"]]
 
@@ -53,7 +53,8 @@ def case_for_sample(base: Mapping[str, Any], inputs: Mapping[str, float]) -> dic
     base : mapping
         Case tables (``bearing``, ``fluid``, ``operation``, ...); not modified.
     inputs : mapping
-        Input name -> value (SI, angles in deg).
+        Input name -> value (SI, angles in deg); a derived input (:data:`~.spec.DERIVED_INPUTS`) sets its
+        dimensional key from the base case's other values.
 
     Returns
     -------
@@ -62,8 +63,33 @@ def case_for_sample(base: Mapping[str, Any], inputs: Mapping[str, float]) -> dic
     """
     case = copy.deepcopy(dict(base))
     for name, value in inputs.items():
-        table, key = INPUTS[name].path
-        case.setdefault(table, {})[key] = float(value)
+        if name not in GROUPS:
+            table, key = INPUTS[name].path
+            case.setdefault(table, {})[key] = float(value)
+    # Derived inputs in dependency order: F from R, L from R, d0 from F, then W from all of them.
+    bearing = case.setdefault("bearing", {})
+
+    def base_value(table: dict, key: str, name: str) -> float:
+        if key not in table:
+            raise InvalidParameterError(f"input {name} needs {key} in the base case")
+        return float(table[key])
+
+    if "clearance_ratio" in inputs:
+        bearing["clearance"] = float(inputs["clearance_ratio"]) * base_value(
+            bearing, "stator_radius", "clearance_ratio"
+        )
+    if "length_to_diameter" in inputs:
+        radius = base_value(bearing, "stator_radius", "length_to_diameter")
+        bearing["length"] = 2.0 * float(inputs["length_to_diameter"]) * radius
+    if "wear_ratio" in inputs:
+        bearing["wear_depth"] = float(inputs["wear_ratio"]) * base_value(bearing, "clearance", "wear_ratio")
+    if "sommerfeld_number" in inputs:
+        # S = mu omega L R_o^3 / (pi W F^2) (docs/conventions.md, "Dimensionless groups"), solved for W.
+        name = "sommerfeld_number"
+        mu = base_value(case.setdefault("fluid", {}), "viscosity", name)
+        omega = base_value(case.setdefault("operation", {}), "speed", name)
+        radius, clearance, length = (base_value(bearing, k, name) for k in ("stator_radius", "clearance", "length"))
+        case["operation"]["load"] = mu * omega * length * radius**3 / (math.pi * float(inputs[name]) * clearance**2)
     return case
 
 

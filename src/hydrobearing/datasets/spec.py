@@ -54,22 +54,29 @@ from .._memory import check_table
 from ..config import in_file, read_toml
 from ..config import table as table_of
 from ..errors import HydrobearingError, InvalidParameterError
-from ..names import INPUTS
+from ..names import GROUPS, INPUTS
 
 #: Where each input lands in the base case: input name -> (table, key); every input of the table of names.
 INPUT_PATHS: dict[str, tuple[str, str]] = {name: q.path for name, q in INPUTS.items()}
-#: Inputs every spec must name (a range, or a value to hold fixed).
+#: Dimensionless inputs that set a dimensional key from the rest of the case (names.GROUPS): name -> the input
+#: it sets. A general design samples these, so that its box is a box of the groups the solution depends on
+#: (see :func:`~.evaluate.case_for_sample` for the formulas).
+DERIVED_INPUTS: dict[str, str] = {g.name: g.sets for g in GROUPS.values() if g.sets}
+#: Inputs every spec must name (a range, or a value to hold fixed), directly or through a derived input.
 REQUIRED_INPUTS = ("speed", "load", "preload", "wear_depth")
 #: Units, for messages and plots (the key's own unit).
-INPUT_UNITS = {name: q.unit for name, q in INPUTS.items()}
+INPUT_UNITS = {**{name: q.unit for name, q in INPUTS.items()}, **dict.fromkeys(DERIVED_INPUTS, "")}
 # Physical range of each input on its own, checked before the corner cases go to load_case; the solver's
 # validation catches the combinations (e.g. wear against clearance).
-_INPUT_LIMITS: dict[str, tuple[float, float, str]] = {name: q.range for name, q in INPUTS.items()}
+_INPUT_LIMITS: dict[str, tuple[float, float, str]] = {
+    **{name: q.range for name, q in INPUTS.items()},
+    **{name: GROUPS[name].range for name in DERIVED_INPUTS},
+}
 
 DESIGN_METHODS = ("lhs", "sobol", "grid")
 LHS_OPTIMIZATIONS = ("random-cd", "none")
 _TOP_KEYS = ("name", "description", "base", "inputs", "design", "outputs", "run")
-_DESIGN_KEYS = ("method", "samples", "seed", "optimization", "levels")
+_DESIGN_KEYS = ("method", "samples", "seed", "optimization", "levels", "log_inputs")
 _OUTPUT_KEYS = ("pressure",)
 _RUN_KEYS = ("chunk_size",)
 _CASE_TABLES = ("bearing", "fluid", "operation", "grid", "model")
@@ -97,7 +104,7 @@ class InputRange:
     high: float
 
     def __post_init__(self) -> None:
-        check_choice("input", self.name, INPUT_PATHS)
+        check_choice("input", self.name, (*INPUT_PATHS, *DERIVED_INPUTS))
         lo, hi, closed = _INPUT_LIMITS[self.name]
         unit = INPUT_UNITS[self.name]
         check_range(f"inputs.{self.name} low", self.low, lo, hi, unit=unit, closed=closed)
@@ -130,6 +137,9 @@ class Design:
         ``lhs`` only: ``"random-cd"`` (space-filling, centred-discrepancy optimization) or ``"none"``.
     levels : tuple of int
         ``grid`` only: levels per varied input, in the order of ``DatasetSpec.inputs``; empty otherwise.
+    log_inputs : tuple of str
+        Varied inputs spread uniformly in log space (geometric) instead of linearly (a Sommerfeld number
+        spanning decades, for instance); their ranges must be > 0.
     """
 
     method: str
@@ -137,6 +147,7 @@ class Design:
     seed: int
     optimization: str = "random-cd"
     levels: tuple[int, ...] = ()
+    log_inputs: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         check_choice("design.method", self.method, DESIGN_METHODS)
@@ -205,6 +216,8 @@ class DatasetSpec:
             design["optimization"] = self.design.optimization
         if self.design.method == "grid":
             design["levels"] = {i.name: lv for i, lv in zip(self.varied, self.design.levels, strict=True)}
+        if self.design.log_inputs:  # only when used: the hashes of existing specs stay what they were
+            design["log_inputs"] = list(self.design.log_inputs)
         return {
             "name": self.name,
             "description": self.description,
@@ -314,8 +327,12 @@ def _read_base(table: Mapping, root: Path) -> dict:
 
 
 def _read_inputs(table: Mapping) -> tuple[InputRange, ...]:
-    check_keys("[inputs]", table, INPUT_PATHS)
-    missing = [n for n in REQUIRED_INPUTS if n not in table]
+    check_keys("[inputs]", table, (*INPUT_PATHS, *DERIVED_INPUTS))
+    for derived, target in DERIVED_INPUTS.items():
+        if derived in table and target in table:
+            raise InvalidParameterError(f"[inputs] takes {target} or {derived} (which sets it), not both")
+    given = set(table) | {DERIVED_INPUTS[n] for n in table if n in DERIVED_INPUTS}
+    missing = [n for n in REQUIRED_INPUTS if n not in given]
     if missing:
         raise InvalidParameterError(
             f"[inputs] must name {', '.join(REQUIRED_INPUTS)} (a [low, high] range or a fixed value); "
@@ -343,13 +360,14 @@ def _read_design(table: Mapping, inputs: tuple[InputRange, ...]) -> Design:
         raise InvalidParameterError("design.seed is required for lhs and sobol designs (reproducibility)")
     seed = check_int("design.seed", table.get("seed", 0), 0)
     varied = [i for i in inputs if not i.fixed]
+    log_inputs = _read_log_inputs(table.get("log_inputs", []), varied)
     if method == "grid":
         if "samples" in table:
             raise InvalidParameterError("design.samples is not used by a grid design (give design.levels)")
         if "optimization" in table:
             raise InvalidParameterError("design.optimization applies to lhs only")
         levels = _read_levels(table.get("levels"), varied)
-        return Design(method, math.prod(levels), seed, "none", levels)
+        return Design(method, math.prod(levels), seed, "none", levels, log_inputs)
     if "levels" in table:
         raise InvalidParameterError(f"design.levels applies to grid only; method is {method!r}")
     if "samples" not in table:
@@ -360,7 +378,21 @@ def _read_design(table: Mapping, inputs: tuple[InputRange, ...]) -> Design:
     optimization = check_choice("design.optimization", table.get("optimization", "random-cd"), LHS_OPTIMIZATIONS)
     if method == "sobol":
         optimization = "none"
-    return Design(method, samples, seed, optimization)
+    return Design(method, samples, seed, optimization, (), log_inputs)
+
+
+def _read_log_inputs(value: Any, varied: list[InputRange]) -> tuple[str, ...]:
+    if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+        raise InvalidParameterError(f"design.log_inputs must be a list of input names; got {value!r}")
+    by_name = {i.name: i for i in varied}
+    for name in value:
+        if name not in by_name:
+            raise InvalidParameterError(f"design.log_inputs entry {name!r} must be a varied input {sorted(by_name)}")
+        if by_name[name].low <= 0:
+            raise InvalidParameterError(
+                f"design.log_inputs entry {name!r} needs a range > 0; got low {by_name[name].low!r}"
+            )
+    return tuple(value)
 
 
 def _read_levels(value: Any, varied: list[InputRange]) -> tuple[int, ...]:
