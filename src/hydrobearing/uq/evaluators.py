@@ -19,7 +19,7 @@ import pandas as pd
 
 from ..errors import InvalidParameterError
 from ..parallel import map_chunks
-from .sampling import full_inputs
+from .sampling import full_inputs, physical_inputs
 from .spec import COEFFICIENTS, OUTPUTS, UQSpec
 
 
@@ -52,6 +52,21 @@ class Evaluation:
     reasons: tuple[str, ...]
     wall_time: float
     evaluator: str
+    uncertainty: pd.DataFrame | None = None  # surrogate's own standard uncertainty, ``<output>_std`` columns
+
+    def surrogate_error_share(self) -> pd.Series | None:
+        """Per output, mean(σ_surrogate²) / var(output): how much of the spread the surrogate's own error
+        could explain (None for an evaluator without error bars)."""
+        if self.uncertainty is None:
+            return None
+        ok = ~self.failed
+        share = {}
+        for column in self.uncertainty.columns:
+            name = column.removesuffix("_std")
+            variance = float(np.var(self.outputs.loc[ok, name]))
+            mean_sq = float(np.mean(self.uncertainty.loc[ok, column] ** 2))
+            share[name] = mean_sq / variance if variance > 0 else float("inf")
+        return pd.Series(share, name="surrogate_error_share")
 
     @property
     def n_failed(self) -> int:
@@ -120,11 +135,22 @@ class SurrogateEvaluator:
         pred = pd.concat(parts, ignore_index=True) if len(parts) > 1 else parts[0].reset_index(drop=True)
         if "outside_training_box" in pred.columns:
             outside = outside | pred["outside_training_box"].to_numpy(dtype=bool)
+        if "outside_domain" in pred.columns:  # the general surrogate: its domain is one of the groups
+            in_groups = pred["outside_domain"].to_numpy(dtype=bool)
+            if in_groups.any() and not self.allow_outside:
+                raise InvalidParameterError(
+                    f"{int(in_groups.sum())} of {len(inputs)} samples lie outside the surrogate's trained domain "
+                    f"{dict(self.predictor.bounds)} (groups S, L/D, F/R, m, d0/F, γ); narrow the distributions or "
+                    "set evaluator.allow_outside = true to evaluate them flagged"
+                )
+            outside = outside | in_groups
         cols = [c for c in OUTPUTS if c in pred.columns]
         missing = [c for c in ("eccentricity_ratio", *COEFFICIENTS) if c not in cols]
         if missing:
             raise InvalidParameterError(f"the surrogate does not predict {', '.join(missing)}")
         outputs = pred[cols].astype(float).reset_index(drop=True)
+        stds = [f"{c}_std" for c in cols if f"{c}_std" in pred.columns]
+        uncertainty = pred[stds].astype(float).reset_index(drop=True) if stds else None
         failed = ~np.isfinite(outputs.to_numpy()).all(axis=1)
         reasons = tuple("non-finite prediction" if f else "" for f in failed) if failed.any() else ("",) * len(failed)
         return Evaluation(
@@ -135,6 +161,7 @@ class SurrogateEvaluator:
             reasons=reasons,
             wall_time=time.perf_counter() - t0,
             evaluator=self.name,
+            uncertainty=uncertainty,
         )
 
 
@@ -164,7 +191,7 @@ class SolverEvaluator:
         from ..datasets.evaluate import evaluate_chunk, solve_sample
 
         t0 = time.perf_counter()
-        samples = samples.reset_index(drop=True)
+        samples = physical_inputs(self.spec, samples.reset_index(drop=True))
         n = len(samples)
         workers = 1 if self.scheduler is None and n < 2 else (self.workers or os.cpu_count() or 1)
         # A few chunks per worker balance the load without paying a task per sample.

@@ -106,6 +106,18 @@ def sample_inputs(spec: UQSpec, n: int | None = None, seed: int | None = None) -
     return samples
 
 
+def physical_inputs(spec: UQSpec, samples: pd.DataFrame) -> pd.DataFrame:
+    """``samples`` with each derived parameter replaced by the input it sets (oil_temperature → viscosity)."""
+    if "oil_temperature" not in samples.columns:
+        return samples
+    out = samples.drop(columns=["oil_temperature"])
+    try:
+        out["viscosity"] = spec.viscosity_law.viscosity(samples["oil_temperature"].to_numpy(dtype=float))
+    except ValueError as exc:
+        raise InvalidParameterError(str(exc)) from None
+    return out
+
+
 def full_inputs(spec: UQSpec, samples: pd.DataFrame, input_names: Sequence[str]) -> pd.DataFrame:
     """Complete ``samples`` with the base case's value of every other input in ``input_names``.
 
@@ -114,6 +126,7 @@ def full_inputs(spec: UQSpec, samples: pd.DataFrame, input_names: Sequence[str])
     InvalidParameterError
         When an input is neither uncertain nor set by the base case.
     """
+    samples = physical_inputs(spec, samples)
     out = {}
     for name in input_names:
         if name in samples.columns:

@@ -64,11 +64,16 @@ from ..config import in_file, read_toml
 from ..errors import InvalidParameterError
 from ..names import COEFFICIENTS as _COEFFICIENTS
 from ..names import INPUTS
+from .viscosity import ViscosityLaw
 
 #: The uncertain inputs a study may vary, with the base-case key each overrides and its valid range.
 PARAMETERS: dict[str, dict[str, Any]] = {
-    name: {"path": q.path, "range": q.range, "unit": q.unit} for name, q in INPUTS.items()
+    **{name: {"path": q.path, "range": q.range, "unit": q.unit} for name, q in INPUTS.items()},
+    # Sets the viscosity through [viscosity_law] (hydrobearing.uq.viscosity); not a key of the case.
+    "oil_temperature": {"path": ("fluid", "temperature"), "range": (-273.15, math.inf, "neither"), "unit": "°C"},
 }
+#: Parameters that set another input through a law of the spec, not a key of the case: name -> input set.
+DERIVED_PARAMETERS = {"oil_temperature": "viscosity"}
 
 DISTRIBUTIONS = ("normal", "truncnormal", "uniform", "lognormal")
 _DIST_KEYS = {
@@ -339,6 +344,7 @@ class UQSpec:
     export: ExportSpec | None = None
     tracking: TrackingSpec = field(default_factory=TrackingSpec)
     source: dict[str, Any] = field(default_factory=dict)
+    viscosity_law: ViscosityLaw | None = None
 
     def __post_init__(self) -> None:
         _check_text("name", self.name)
@@ -347,6 +353,11 @@ class UQSpec:
         names = [p.name for p in self.parameters]
         if len(set(names)) != len(names):
             raise InvalidParameterError(f"parameters must be distinct; got {names}")
+        if "oil_temperature" in names:
+            if self.viscosity_law is None:
+                raise InvalidParameterError("parameters.oil_temperature needs a [viscosity_law] table (kind, a, b, c)")
+            if "viscosity" in names:
+                raise InvalidParameterError("give parameters.viscosity or parameters.oil_temperature, not both")
         check_int("n_samples", self.n_samples, 2)
         check_choice("sampling", self.sampling, SAMPLINGS)
         if self.sampling == "sobol" and self.n_samples & (self.n_samples - 1):
@@ -410,6 +421,7 @@ _TOP_KEYS = (
     "sobol",
     "export",
     "tracking",
+    "viscosity_law",
 )
 
 
@@ -490,6 +502,12 @@ def spec_from_dict(data: Mapping[str, Any], base_dir: str | Path | None = None) 
     check_keys("[tracking]", tr, ("enabled", "uri", "experiment"))
     tracking = TrackingSpec(**dict(tr))
 
+    viscosity_law = None
+    if "viscosity_law" in data:
+        law = _table(data, "viscosity_law")
+        check_keys("[viscosity_law]", law, ("kind", "a", "b", "c"))
+        viscosity_law = ViscosityLaw(**dict(law))
+
     outputs = data.get("outputs")
     kwargs = {
         k: data[k] for k in ("n_samples", "sampling", "seed", "rotor_mass_per_bearing", "confidence") if k in data
@@ -506,6 +524,7 @@ def spec_from_dict(data: Mapping[str, Any], base_dir: str | Path | None = None) 
         export=export,
         tracking=tracking,
         source=dict(data),
+        viscosity_law=viscosity_law,
         **kwargs,
     )
 
