@@ -10,12 +10,13 @@ from pathlib import Path
 from .. import _json
 from ..errors import InvalidParameterError
 from ..names import INPUTS
+from .groups import QUERY_COLUMNS
 from .scaling import INPUTS as SURROGATE_INPUTS
 
 #: Query flags of ``predict``: one per input the surrogates take, from the table of names.
 _INPUT_FLAGS = {
     name: (INPUTS[name].flag, f"{INPUTS[name].description} {INPUTS[name].symbol}, {INPUTS[name].unit or '-'}")
-    for name in SURROGATE_INPUTS
+    for name in (*SURROGATE_INPUTS, *(n for n in QUERY_COLUMNS if n not in SURROGATE_INPUTS))
 }
 
 
@@ -46,7 +47,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "a whole batch with --input FILE.csv|.parquet (one row per query, one column per input, SI units; "
         "other columns are carried through) and --output FILE.csv|.parquet for the inputs with the predictions.",
     )
-    predict.add_argument("model", help="model directory or MLflow URI (models:/NAME@ALIAS, runs:/ID/model)")
+    predict.add_argument(
+        "model",
+        help="model directory, MLflow URI (models:/NAME@ALIAS, runs:/ID/model), or 'pretrained' for the "
+        "general surrogate packaged with hydrobearing",
+    )
     for name, (flag, text) in _INPUT_FLAGS.items():
         predict.add_argument(flag, dest=name, type=float, nargs="+", default=None, help=text)
     predict.add_argument("--input", metavar="FILE", default=None, help="batch of queries, .csv or .parquet")
@@ -55,6 +60,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     predict.add_argument("--tracking-uri", default=None, help="MLflow tracking URI for models:/ and runs:/")
     predict.add_argument("--json", action="store_true", help="print JSON records instead of a table")
+    predict.add_argument(
+        "--refuse-outside",
+        action="store_true",
+        help="general surrogate: refuse (exit 2) a query outside the trained domain instead of flagging it",
+    )
     predict.set_defaults(func=_predict)
 
 
@@ -84,6 +94,15 @@ def _train(args: argparse.Namespace) -> int:
     print(result.table())
     for kind, run in result.runs.items():
         print(f"{kind}: fitted in {run.fit_seconds:.1f} s, worst R² {run.score:.6f}, saved to {run.model_dir}")
+        if run.goal is not None:
+            from .metrics import format_goal
+
+            print(f"{kind} per point on the test split: {format_goal(run.goal)}")
+        if run.coverage is not None:
+            print(
+                f"{kind} share of test errors inside the predicted 95 % band: min {run.coverage.min():.3f} "
+                f"({run.coverage.idxmin()}), median {run.coverage.median():.3f}"
+            )
     print(f"best: {result.best}")
     if result.parent_run_id:
         print(f"MLflow run {result.parent_run_id}")
@@ -152,6 +171,10 @@ def _predict(args: argparse.Namespace) -> int:
     if args.output is not None:
         _check_table_path("--output", args.output)
     model = load(args.model, tracking_uri=args.tracking_uri)
+    from .general import GeneralSurrogate
+
+    if isinstance(model, GeneralSurrogate):
+        return _predict_general(model, args)
     if args.input is not None:
         frame = _read_batch(args.input, tuple(model.input_names))
         queries = frame[list(model.input_names)].astype(float).reset_index(drop=True)
@@ -182,6 +205,53 @@ def _predict(args: argparse.Namespace) -> int:
         print(
             f"warning: {outside} of {len(result)} row(s) outside the training box {model.bounds}; "
             "their outside_training_box is true",
+            file=sys.stderr,
+        )
+    return 0
+
+
+def _predict_general(model, args: argparse.Namespace) -> int:
+    """``predict pretrained``: any subset of the query flags (or --input columns); the rest from the base case."""
+    import numpy as np
+    import pandas as pd
+
+    from .general import OUTSIDE_DOMAIN
+
+    if args.input is not None:
+        frame = _read_batch(args.input, ())
+        names = [c for c in frame.columns if c in QUERY_COLUMNS]
+        queries = frame[names].astype(float).reset_index(drop=True)
+        extra = frame.drop(columns=names).reset_index(drop=True)
+    else:
+        given = {name: getattr(args, name) for name in _INPUT_FLAGS if getattr(args, name) is not None}
+        unused = [_INPUT_FLAGS[n][0] for n in given if n not in model.input_names]
+        if unused:
+            raise InvalidParameterError(f"the general surrogate does not take {' '.join(unused)}")
+        n = max((len(v) for v in given.values()), default=1)
+        if any(len(v) not in (1, n) for v in given.values()):
+            raise InvalidParameterError("input flags must give one value or the same number of values")
+        queries = pd.DataFrame({k: np.resize(np.asarray(v, float), n) for k, v in given.items()}, index=range(n))
+        extra = pd.DataFrame(index=queries.index)
+    full = model.complete_query(queries)
+    predicted = model.predict(full, outside="refuse" if args.refuse_outside else "flag")
+    result = pd.concat([extra, full, predicted], axis=1)
+    if args.output is not None:
+        out = Path(args.output)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        if out.suffix.lower() == ".parquet":
+            result.to_parquet(out, index=False)
+        else:
+            result.to_csv(out, index=False)
+        print(f"wrote {len(result)} predictions to {out}", file=sys.stderr if args.json else sys.stdout)
+    elif args.json:
+        print(_json.dumps(result.to_dict(orient="records"), what="the prediction", indent=2))
+    else:
+        with pd.option_context("display.width", 250, "display.max_columns", None):
+            print(result.T.to_string(float_format=lambda v: f"{v:.6g}"))
+    if result[OUTSIDE_DOMAIN].any():
+        print(
+            f"warning: {int(result[OUTSIDE_DOMAIN].sum())} row(s) outside the trained domain {model.bounds}; "
+            "their outside_domain is true",
             file=sys.stderr,
         )
     return 0

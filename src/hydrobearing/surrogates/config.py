@@ -23,6 +23,18 @@ Layout (every table optional except ``[data]``; see ``training/*.toml``)::
     [nn]                               # NeuralNetRegressor arguments, and loss_weighting
     [pce]                              # PolynomialChaosRegressor arguments
 
+    [ensemble]                         # surrogates = ["ensemble"]: the general surrogate (groups + deep ensemble)
+    members = 5                        # networks; [nn] gives their shared hyperparameters
+    seed = 0
+    domain = {sommerfeld = [0.03, 3.0], ...}    # trained domain in the groups (default: the rows' span)
+
+    [adaptive]                         # ensemble only: rounds of samples where the members disagree most
+    rounds = 2
+    samples_per_round = 200
+    candidates = 20000                 # LHS candidates over the dataset's box, scored by the ensemble spread
+    seed = 1
+    workers = 1
+
     [learning_curve]
     sizes = [100, 250, 500, 1000, 2000, 4000]   # empty: no learning curve
     max_epochs = 1000                           # network epochs cap for the curve's fits
@@ -114,6 +126,34 @@ class LearningCurveConfig:
 
 
 @dataclass(frozen=True)
+class AdaptiveConfig:
+    """Adaptive sampling rounds of the general surrogate (none by default)."""
+
+    rounds: int = 0
+    samples_per_round: int = 200
+    candidates: int = 20000
+    seed: int = 1
+    workers: int = 1
+
+    def __post_init__(self) -> None:
+        check_int("adaptive.rounds", self.rounds, 0, 100)
+        check_int("adaptive.samples_per_round", self.samples_per_round, 1)
+        check_int("adaptive.candidates", self.candidates, 1)
+        check_int("adaptive.seed", self.seed, 0)
+        check_int("adaptive.workers", self.workers, 1)
+        if self.rounds and self.candidates < self.samples_per_round:
+            raise InvalidParameterError(
+                f"adaptive.candidates must be >= adaptive.samples_per_round; got {self.candidates} < "
+                f"{self.samples_per_round}"
+            )
+
+
+_ENSEMBLE_KEYS = {"members", "seed", "domain"}
+#: Surrogate kinds a training config can list: the array surrogates, and the general ensemble.
+CONFIG_KINDS = (*KINDS, "ensemble")
+
+
+@dataclass(frozen=True)
 class TrackingConfig:
     enabled: bool = True
     experiment: str = "surrogates"
@@ -142,12 +182,25 @@ class TrainingConfig:
     pce: Mapping[str, Any] = field(default_factory=dict)
     learning_curve: LearningCurveConfig = field(default_factory=LearningCurveConfig)
     tracking: TrackingConfig = field(default_factory=TrackingConfig)
+    ensemble: Mapping[str, Any] = field(default_factory=dict)
+    adaptive: AdaptiveConfig = field(default_factory=AdaptiveConfig)
 
     def __post_init__(self) -> None:
         if not self.surrogates:
-            raise InvalidParameterError("surrogates must list at least one of 'nn', 'pce'; got []")
+            raise InvalidParameterError("surrogates must list at least one of 'nn', 'pce', 'ensemble'; got []")
         for kind in self.surrogates:
-            check_choice("surrogates entry", kind, KINDS)
+            check_choice("surrogates entry", kind, CONFIG_KINDS)
+        if "ensemble" in self.surrogates and len(self.surrogates) != 1:
+            raise InvalidParameterError(f"surrogates = ['ensemble'] trains alone; got {list(self.surrogates)}")
+        check_keys("[ensemble]", self.ensemble, _ENSEMBLE_KEYS)
+        if "members" in self.ensemble:
+            check_int("ensemble.members", self.ensemble["members"], 2)
+        if "seed" in self.ensemble:
+            check_int("ensemble.seed", self.ensemble["seed"], 0)
+        if self.adaptive.rounds and "ensemble" not in self.surrogates:
+            raise InvalidParameterError(
+                "[adaptive] rounds need surrogates = ['ensemble'] (its spread picks the samples)"
+            )
         if len(set(self.surrogates)) != len(self.surrogates):
             raise InvalidParameterError(f"surrogates must not repeat; got {list(self.surrogates)}")
         if not isinstance(self.name, str) or not self.name:
@@ -211,7 +264,8 @@ def config_from_dict(data: Mapping[str, Any]) -> TrainingConfig:
     values["split"] = _sub(SplitConfig, "split", data.get("split", {}))
     values["learning_curve"] = _sub(LearningCurveConfig, "learning_curve", data.get("learning_curve", {}))
     values["tracking"] = _sub(TrackingConfig, "tracking", data.get("tracking", {}))
-    for table in ("nn", "pce"):
+    values["adaptive"] = _sub(AdaptiveConfig, "adaptive", data.get("adaptive", {}))
+    for table in ("nn", "pce", "ensemble"):
         if not isinstance(data.get(table, {}), Mapping):
             raise InvalidParameterError(f"[{table}] must be a table; got {data[table]!r}")
         values[table] = dict(data.get(table, {}))

@@ -69,3 +69,60 @@ def format_table(tables: dict[str, pd.DataFrame]) -> str:
             line += f" | {row['r2']:>12.6f} {row['nrmse']:>11.2e} {row['max_error']:>11.2e}"
         lines.append(line)
     return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------------- per-point accuracy goal
+#: The accuracy goal of the surrogates, judged per point (docs/surrogates-general.md): each K and C term's
+#: error against the largest entry of its matrix, 95th percentile and maximum; ε and φ absolutely.
+GOAL = {"coefficient_p95": 0.01, "coefficient_max": 0.03, "eccentricity_max": 0.01, "attitude_deg_max": 1.0}
+_K = ("kxx", "kxy", "kyx", "kyy")
+_C = ("cxx", "cxy", "cyx", "cyy")
+
+
+def point_errors(true: pd.DataFrame, predicted: pd.DataFrame) -> pd.DataFrame:
+    """Per row: each K and C term's |error| / max |entry| of the true matrix, |Δε| and |Δφ| (deg).
+
+    Returns
+    -------
+    DataFrame
+        Columns ``kxx`` … ``cyy`` (fractions), ``k_worst``, ``c_worst`` (the row's worst term),
+        ``eccentricity_ratio`` (absolute), ``attitude_angle_deg`` (absolute, deg); the true frame's index.
+    """
+    out = {}
+    for names, worst in ((_K, "k_worst"), (_C, "c_worst")):
+        t = true[list(names)].to_numpy(dtype=float)
+        p = predicted[list(names)].to_numpy(dtype=float)
+        scale = np.max(np.abs(t), axis=1, keepdims=True)
+        err = np.abs(p - t) / scale
+        out.update({n: err[:, j] for j, n in enumerate(names)})
+        out[worst] = err.max(axis=1)
+    for name in ("eccentricity_ratio", "attitude_angle_deg"):
+        out[name] = np.abs(predicted[name].to_numpy(dtype=float) - true[name].to_numpy(dtype=float))
+    return pd.DataFrame(out, index=true.index)
+
+
+def goal_summary(errors: pd.DataFrame) -> dict[str, float | bool]:
+    """Median, 95th percentile and maximum of the per-point errors, and whether :data:`GOAL` is met."""
+    terms = errors[list(_K + _C)].to_numpy()
+    summary: dict[str, float | bool] = {
+        "points": len(errors),
+        "coefficient_median": float(np.median(terms)),
+        "coefficient_p95": float(np.quantile(terms, 0.95)),
+        "coefficient_max": float(terms.max()),
+        "eccentricity_max": float(errors["eccentricity_ratio"].max()),
+        "attitude_deg_max": float(errors["attitude_angle_deg"].max()),
+    }
+    summary["meets_goal"] = bool(all(summary[k] <= v for k, v in GOAL.items()))
+    return summary
+
+
+def format_goal(summary: dict[str, float | bool]) -> str:
+    """One-paragraph text of :func:`goal_summary` against :data:`GOAL`."""
+    return (
+        f"{summary['points']} points: K, C terms / matrix max: median {100 * summary['coefficient_median']:.2f} %, "
+        f"p95 {100 * summary['coefficient_p95']:.2f} % (goal ≤ {100 * GOAL['coefficient_p95']:.0f} %), "
+        f"max {100 * summary['coefficient_max']:.2f} % (goal ≤ {100 * GOAL['coefficient_max']:.0f} %); "
+        f"max |Δε| {summary['eccentricity_max']:.4f} (≤ {GOAL['eccentricity_max']}), "
+        f"max |Δφ| {summary['attitude_deg_max']:.2f}° (≤ {GOAL['attitude_deg_max']}°): "
+        + ("goal met" if summary["meets_goal"] else "goal NOT met")
+    )

@@ -1,7 +1,8 @@
 """PyTorch multilayer perceptron regressor (scikit-learn estimator contract).
 
 Inputs are scaled to [-1, 1] over the training box (chosen columns in log space), targets standardized;
-AdamW with a learning-rate schedule, early stopping on the validation loss (the best weights are kept),
+AdamW with a learning-rate schedule (or full-batch L-BFGS), early stopping on the validation loss (the best
+weights are kept),
 fixed seeds and deterministic kernels, so the same data and seed give the same network. CPU by default
 for prediction; training uses a GPU when one is present and ``device="auto"``.
 
@@ -31,6 +32,9 @@ from .validation import check_fitted, check_xy
 ACTIVATIONS = {"silu": nn.SiLU, "tanh": nn.Tanh, "gelu": nn.GELU, "relu": nn.ReLU}
 SCHEDULES = ("plateau", "cosine", "constant")
 DEVICES = ("auto", "cpu", "cuda")
+OPTIMIZERS = ("adamw", "lbfgs")
+# L-BFGS inner iterations per outer step ("epoch"): the validation loss is checked between outer steps.
+_LBFGS_ITERATIONS = 20
 FORMAT = "hydrobearing.nn/1"
 WEIGHTS = "nn_weights.pt"
 META = "nn.json"
@@ -112,6 +116,15 @@ class NeuralNetRegressor:
         Seeds weight initialization, shuffling and the validation hold-out.
     device : {"auto", "cpu", "cuda"}
         Training device; ``auto`` takes CUDA when available. Predictions run where the network is.
+    optimizer : {"adamw", "lbfgs"}
+        ``adamw``: mini-batches, ``learning_rate`` and ``lr_schedule``. ``lbfgs``: full-batch L-BFGS with a
+        strong-Wolfe line search, ``max_epochs`` outer steps of 20 iterations each, early-stopped on the
+        validation loss after each step (``weight_decay`` becomes an L2 penalty; batch size and schedule unused).
+        For a few thousand rows of a smooth function it reaches a much lower error per CPU second.
+    cpu_threads : int
+        Torch threads while training on the CPU (restored afterwards). 1 by default: measured on a loaded
+        2-core machine, one thread trained a 3 × 96 network 7 times faster than two (72 ms against 530 ms
+        per step), the threads of a tiny network spinning rather than working.
     """
 
     def __init__(
@@ -128,6 +141,8 @@ class NeuralNetRegressor:
         validation_fraction: float = 0.15,
         seed: int = 0,
         device: str = "auto",
+        optimizer: str = "adamw",
+        cpu_threads: int = 1,
     ) -> None:
         self.hidden_layers = hidden_layers
         self.activation = activation
@@ -141,6 +156,8 @@ class NeuralNetRegressor:
         self.validation_fraction = validation_fraction
         self.seed = seed
         self.device = device
+        self.optimizer = optimizer
+        self.cpu_threads = cpu_threads
 
     def get_params(self) -> dict[str, Any]:
         """Hyperparameters as given to the constructor (JSON-ready)."""
@@ -157,6 +174,8 @@ class NeuralNetRegressor:
             "validation_fraction": float(self.validation_fraction),
             "seed": int(self.seed),
             "device": self.device,
+            "optimizer": self.optimizer,
+            "cpu_threads": int(self.cpu_threads),
         }
 
     def _validate_params(self) -> None:
@@ -174,6 +193,8 @@ class NeuralNetRegressor:
         check_range("validation_fraction", self.validation_fraction, 0.0, 1.0, closed="neither")
         check_int("seed", self.seed, 0)
         check_choice("device", self.device, DEVICES)
+        check_choice("optimizer", self.optimizer, OPTIMIZERS)
+        check_int("cpu_threads", self.cpu_threads, 1)
 
     def fit(
         self,
@@ -224,62 +245,22 @@ class NeuralNetRegressor:
         U_val, Z_val = tensor(input_scaler.transform(X_val)), tensor(output_scaler.transform(y_val))
         W_t, W_val_t = tensor(W), tensor(W_val)
 
-        def loss_fn(prediction: torch.Tensor, target: torch.Tensor, weight: torch.Tensor) -> torch.Tensor:
-            return torch.mean(weight * (prediction - target) ** 2)
-
-        with _deterministic(int(self.seed), device):
-            network = _network(X.shape[1], self.hidden_layers, y.shape[1], self.activation).to(device)
-            optimizer = torch.optim.AdamW(network.parameters(), lr=self.learning_rate, weight_decay=self.weight_decay)
-            if self.lr_schedule == "plateau":
-                scheduler = torch.optim.lr_scheduler.ReduceLROnPlateau(
-                    optimizer, factor=0.5, patience=max(1, self.patience // 4)
-                )
-            elif self.lr_schedule == "cosine":
-                scheduler = torch.optim.lr_scheduler.CosineAnnealingLR(
-                    optimizer, T_max=self.max_epochs, eta_min=0.01 * self.learning_rate
-                )
-            else:
-                scheduler = None
-            generator = torch.Generator(device="cpu").manual_seed(int(self.seed))
-            best_loss, best_state, best_epoch, stale = math.inf, None, 0, 0
-            history: dict[str, list[float]] = {"train_loss": [], "validation_loss": [], "learning_rate": []}
-            n = len(U)
-            epoch = 0
-            for epoch in range(1, self.max_epochs + 1):
-                network.train()
-                order = torch.randperm(n, generator=generator).to(device)
-                total = 0.0
-                for start in range(0, n, self.batch_size):
-                    idx = order[start : start + self.batch_size]
-                    optimizer.zero_grad(set_to_none=True)
-                    loss = loss_fn(network(U[idx]), Z[idx], W_t[idx])
-                    loss.backward()
-                    optimizer.step()
-                    total += float(loss.detach()) * len(idx)
-                network.eval()
-                with torch.no_grad():
-                    val_loss = float(loss_fn(network(U_val), Z_val, W_val_t))
-                history["train_loss"].append(total / n)
-                history["validation_loss"].append(val_loss)
-                history["learning_rate"].append(optimizer.param_groups[0]["lr"])
-                if isinstance(scheduler, torch.optim.lr_scheduler.ReduceLROnPlateau):
-                    scheduler.step(val_loss)
-                elif scheduler is not None:
-                    scheduler.step()
-                if val_loss < best_loss:
-                    best_loss, best_epoch, stale = val_loss, epoch, 0
-                    best_state = {k: v.detach().clone() for k, v in network.state_dict().items()}
+        threads = torch.get_num_threads()
+        if device.type == "cpu":
+            torch.set_num_threads(int(self.cpu_threads))
+        try:
+            with _deterministic(int(self.seed), device):
+                network = _network(X.shape[1], self.hidden_layers, y.shape[1], self.activation).to(device)
+                if self.optimizer == "lbfgs":
+                    best_loss, best_epoch, epoch, history = self._fit_lbfgs(
+                        network, U, Z, W_t, U_val, Z_val, W_val_t, progress
+                    )
                 else:
-                    stale += 1
-                if progress is not None:
-                    progress.epoch("nn", epoch, self.max_epochs, total / n, val_loss, best_epoch, stale, self.patience)
-                if stale >= self.patience:
-                    break
-            if best_state is None:
-                raise ConvergenceError(
-                    "network training diverged: the validation loss was never finite; lower learning_rate"
-                )
-            network.load_state_dict(best_state)
+                    best_loss, best_epoch, epoch, history = self._fit_adamw(
+                        network, U, Z, W_t, U_val, Z_val, W_val_t, progress
+                    )
+        finally:
+            torch.set_num_threads(threads)
 
         network = network.to("cpu").eval()
         # Refitting forgets the previous fit: every learned attribute is assigned here.
@@ -294,6 +275,114 @@ class NeuralNetRegressor:
         self.history_ = history
         self.training_device_ = str(device)
         return self
+
+    def _fit_lbfgs(self, network, U, Z, W_t, U_val, Z_val, W_val_t, progress=None):
+        """Full-batch L-BFGS, early-stopped on the validation loss between outer steps; best weights kept."""
+        optimizer = torch.optim.LBFGS(
+            network.parameters(),
+            lr=1.0,
+            max_iter=_LBFGS_ITERATIONS,
+            history_size=50,
+            line_search_fn="strong_wolfe",
+        )
+        decay = float(self.weight_decay)
+
+        def loss_fn(prediction: torch.Tensor, target: torch.Tensor, weight: torch.Tensor) -> torch.Tensor:
+            return torch.mean(weight * (prediction - target) ** 2)
+
+        def closure():
+            optimizer.zero_grad(set_to_none=True)
+            loss = loss_fn(network(U), Z, W_t)
+            if decay > 0:
+                loss = loss + decay * sum(torch.sum(p**2) for p in network.parameters())
+            loss.backward()
+            return loss
+
+        best_loss, best_state, best_epoch, stale = math.inf, None, 0, 0
+        history: dict[str, list[float]] = {"train_loss": [], "validation_loss": [], "learning_rate": []}
+        epoch = 0
+        for epoch in range(1, self.max_epochs + 1):
+            network.train()
+            train_loss = float(optimizer.step(closure).detach())
+            network.eval()
+            with torch.no_grad():
+                val_loss = float(loss_fn(network(U_val), Z_val, W_val_t))
+            history["train_loss"].append(train_loss)
+            history["validation_loss"].append(val_loss)
+            history["learning_rate"].append(1.0)
+            if val_loss < best_loss:
+                best_loss, best_epoch, stale = val_loss, epoch, 0
+                best_state = {k: v.detach().clone() for k, v in network.state_dict().items()}
+            else:
+                stale += 1
+            if progress is not None:
+                progress.epoch("nn", epoch, self.max_epochs, train_loss, val_loss, best_epoch, stale, self.patience)
+            if stale >= self.patience:
+                break
+        if best_state is None:
+            raise ConvergenceError("network training diverged: the validation loss was never finite")
+        network.load_state_dict(best_state)
+        return best_loss, best_epoch, epoch, history
+
+    def _fit_adamw(self, network, U, Z, W_t, U_val, Z_val, W_val_t, progress=None):
+        """Mini-batch AdamW with the learning-rate schedule, early-stopped; best weights kept."""
+        device = U.device
+
+        def loss_fn(prediction: torch.Tensor, target: torch.Tensor, weight: torch.Tensor) -> torch.Tensor:
+            return torch.mean(weight * (prediction - target) ** 2)
+
+        optimizer = torch.optim.AdamW(network.parameters(), lr=self.learning_rate, weight_decay=self.weight_decay)
+        if self.lr_schedule == "plateau":
+            scheduler = torch.optim.lr_scheduler.ReduceLROnPlateau(
+                optimizer, factor=0.5, patience=max(1, self.patience // 4)
+            )
+        elif self.lr_schedule == "cosine":
+            scheduler = torch.optim.lr_scheduler.CosineAnnealingLR(
+                optimizer, T_max=self.max_epochs, eta_min=0.01 * self.learning_rate
+            )
+        else:
+            scheduler = None
+        generator = torch.Generator(device="cpu").manual_seed(int(self.seed))
+        best_loss, best_state, best_epoch, stale = math.inf, None, 0, 0
+        history: dict[str, list[float]] = {"train_loss": [], "validation_loss": [], "learning_rate": []}
+        n = len(U)
+        epoch = 0
+        for epoch in range(1, self.max_epochs + 1):
+            network.train()
+            order = torch.randperm(n, generator=generator).to(device)
+            total = 0.0
+            for start in range(0, n, self.batch_size):
+                idx = order[start : start + self.batch_size]
+                optimizer.zero_grad(set_to_none=True)
+                loss = loss_fn(network(U[idx]), Z[idx], W_t[idx])
+                loss.backward()
+                optimizer.step()
+                total += float(loss.detach()) * len(idx)
+            network.eval()
+            with torch.no_grad():
+                val_loss = float(loss_fn(network(U_val), Z_val, W_val_t))
+            history["train_loss"].append(total / n)
+            history["validation_loss"].append(val_loss)
+            history["learning_rate"].append(optimizer.param_groups[0]["lr"])
+            if isinstance(scheduler, torch.optim.lr_scheduler.ReduceLROnPlateau):
+                scheduler.step(val_loss)
+            elif scheduler is not None:
+                scheduler.step()
+            if val_loss < best_loss:
+                best_loss, best_epoch, stale = val_loss, epoch, 0
+                best_state = {k: v.detach().clone() for k, v in network.state_dict().items()}
+            else:
+                stale += 1
+            if progress is not None:
+                progress.epoch("nn", epoch, self.max_epochs, total / n, val_loss, best_epoch, stale, self.patience)
+            if stale >= self.patience:
+                break
+        if best_state is None:
+            raise ConvergenceError(
+                "network training diverged: the validation loss was never finite; lower learning_rate"
+            )
+        network.load_state_dict(best_state)
+        return best_loss, best_epoch, epoch, history
 
     def predict(self, X: np.ndarray) -> np.ndarray:
         """Predict targets, shape (n, n_outputs), for inputs ``X`` of shape (n, n_inputs)."""

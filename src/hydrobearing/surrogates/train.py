@@ -39,6 +39,8 @@ class SurrogateRun:
     run_id: str | None = None
     model_uri: str | None = None
     registered_version: str | None = None
+    goal: dict[str, Any] | None = None  # per-point accuracy on the test split (metrics.goal_summary)
+    coverage: pd.Series | None = None  # share of test errors inside the predicted 95 % band, per output
 
     @property
     def score(self) -> float:
@@ -239,6 +241,8 @@ def train(
     out.mkdir(parents=True, exist_ok=True)
     if frame is None:
         frame = load_dataset(config.data.dataset)
+    if config.surrogates == ("ensemble",):
+        return _train_ensemble(config, frame, out, track, tracking_uri, config_path)
     metadata = frame.attrs.get("metadata") or {}
     usable, counts = usable_rows(frame, config)
     clearance = config.data.clearance
@@ -390,3 +394,54 @@ def _track_surrogate(tracking_module, config, model, run, parts, parity, out, sc
             model_uri=info.model_uri,
             registered_version=None if version is None else str(version),
         )
+
+
+def _train_ensemble(
+    config: TrainingConfig,
+    frame: pd.DataFrame,
+    out: Path,
+    track: bool,
+    tracking_uri: str | None,
+    config_path: str | Path | None,
+) -> TrainingResult:
+    from .train_general import train_general
+
+    parent_id = None
+    with contextlib.ExitStack() as stack:
+        if track:
+            from .. import tracking as tracking_module
+
+            parent = stack.enter_context(
+                tracking_module.start_run(config.tracking.experiment, tracking_uri, run_name=config.name)
+            )
+            parent_id = parent.info.run_id
+            tracking_module.log_params({"config": config.to_dict()})
+        result = train_general(config, frame, out)
+        if track:
+            flat = {f"test_{k}": float(v) for k, v in result["goal"].items()}
+            flat.update({f"test_r2_{k}": float(v) for k, v in result["scores"]["r2"].items()})
+            flat.update({f"test_coverage_{k}": float(v) for k, v in result["coverage"].items()})
+            tracking_module.log_metrics({**flat, "fit_seconds": result["fit_seconds"]})
+            tracking_module.log_artifacts(
+                [out / "ensemble_parity.png", out / "ensemble_test_metrics.csv", out / "adaptive_curve.csv"], "plots"
+            )
+            if config_path is not None:
+                tracking_module.log_artifacts(config_path, "config")
+    (out / "summary.txt").write_text(metrics.format_table({"ensemble": result["scores"]}) + "\n")
+    run = SurrogateRun(
+        "ensemble",
+        result["model_dir"],
+        result["scores"],
+        result["fit_seconds"],
+        goal=result["goal"],
+        coverage=result["coverage"],
+    )
+    return TrainingResult(
+        config=config,
+        runs={"ensemble": run},
+        best="ensemble",
+        sizes=result["sizes"],
+        output_dir=out,
+        learning_curve=result["curve"],
+        parent_run_id=parent_id,
+    )

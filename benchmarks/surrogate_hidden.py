@@ -1,0 +1,96 @@
+"""Accuracy of a general surrogate on hidden points: fresh solver runs on a finer grid, drawn independently.
+
+Scores the model (default: the packaged ``hydrobearing.surrogates.pretrained()``) on a dataset of hidden points
+(default ``data/general-hidden``, written by ``hydrobearing generate datasets/general-hidden.toml``) the way a
+user judges it: per point, each K and C term's error against the largest entry of its matrix, |Δε|, |Δφ|;
+their median, 95th percentile and maximum against the goal; R² per output; the share of errors inside the
+predicted 95 % band; the worst points with their groups; and a figure of the worst term error against S.
+
+    python benchmarks/surrogate_hidden.py [--model pretrained] [--hidden data/general-hidden] [--out report/hidden]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from hydrobearing import datasets, surrogates
+from hydrobearing.surrogates import groups, metrics
+from hydrobearing.surrogates.ensemble import Z95, coverage
+from hydrobearing.surrogates.general import base_of, query_from_rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--model", default="pretrained")
+    parser.add_argument("--hidden", default="data/general-hidden")
+    parser.add_argument("--out", default="report/hidden")
+    parser.add_argument("--worst", type=int, default=8)
+    args = parser.parse_args()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    model = surrogates.load(args.model)
+    frame = datasets.load(args.hidden)
+    ok = frame[frame["status"] == "ok"].reset_index(drop=True)
+    print(f"{args.hidden}: {len(frame)} hidden points, {len(frame) - len(ok)} failed in the solver (left out)")
+    query = query_from_rows(ok, base_of(frame))
+    predicted = model.predict(query)
+    errors = metrics.point_errors(ok, predicted)
+    summary = metrics.goal_summary(errors)
+    scores = metrics.score_outputs(ok, predicted, groups.OUTPUTS)
+    half = Z95 * predicted[[f"{n}_std" for n in groups.OUTPUTS]].to_numpy()
+    err = predicted[list(groups.OUTPUTS)].to_numpy() - ok[list(groups.OUTPUTS)].to_numpy(dtype=float)
+    cover = dict(zip(groups.OUTPUTS, coverage(err, half).tolist(), strict=True))
+    print(metrics.format_goal(summary))
+    print(f"outside the domain: {int(predicted['outside_domain'].sum())} of {len(ok)}")
+    print("\noutput              R²         share of errors inside the 95 % band")
+    for name in groups.OUTPUTS:
+        print(f"{name:<19} {scores.loc[name, 'r2']:.6f}   {cover[name]:.3f}")
+    g = groups.groups(query)
+    worst = np.maximum(errors["k_worst"], errors["c_worst"]).to_numpy()
+    order = np.argsort(worst)[::-1][: args.worst]
+    print(f"\nworst {len(order)} points (term error / matrix max):")
+    print("   S      L/D    F/R      m     d0/F  gamma   eps    K worst  C worst  |d eps|  |d phi|")
+    for i in order:
+        r = g.iloc[i]
+        print(
+            f"{r.sommerfeld:6.3f} {r.length_to_diameter:5.2f} {r.clearance_ratio:.2e} {r.preload:5.2f} "
+            f"{r.wear_ratio:5.2f} {r.wear_angle_deg:6.1f} {ok['eccentricity_ratio'].iloc[i]:5.3f} "
+            f"{100 * errors['k_worst'].iloc[i]:6.2f} % {100 * errors['c_worst'].iloc[i]:6.2f} % "
+            f"{errors['eccentricity_ratio'].iloc[i]:.4f}  {errors['attitude_angle_deg'].iloc[i]:.2f}°"
+        )
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
+    for ax, column, label in ((axes[0], "k_worst", "stiffness K"), (axes[1], "c_worst", "damping C")):
+        sc = ax.scatter(g["sommerfeld"], 100 * errors[column], c=ok["eccentricity_ratio"], cmap="viridis", s=18)
+        ax.axhline(100 * metrics.GOAL["coefficient_p95"], color="C1", ls="--", label="goal, 95th percentile")
+        ax.axhline(100 * metrics.GOAL["coefficient_max"], color="C3", ls=":", label="goal, maximum")
+        ax.set_xscale("log")
+        ax.set_xlabel("Sommerfeld number S = μωLR³/(πWF²)")
+        ax.set_ylabel(f"worst {label} term error / matrix max, %")
+        ax.set_title(f"{label}: {len(ok)} hidden points")
+        ax.legend(fontsize=8)
+        fig.colorbar(sc, ax=ax, label="eccentricity ratio ε")
+    fig.suptitle("General surrogate against fresh solver runs (finer grid)")
+    fig.savefig(out / "hidden_errors.png", dpi=120)
+    record = {
+        "goal": summary,
+        "r2": scores["r2"].to_dict(),
+        "coverage_95": cover,
+        "machine": f"{platform.node()} {os.cpu_count()} cores, load {os.getloadavg()}",
+    }
+    (out / "hidden.json").write_text(json.dumps(record, indent=2))
+    errors.assign(**{k: g[k] for k in g}).to_csv(out / "hidden_point_errors.csv", index=False)
+    print(f"\nwrote {out / 'hidden_errors.png'}, {out / 'hidden.json'}")
+
+
+if __name__ == "__main__":
+    main()

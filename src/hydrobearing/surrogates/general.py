@@ -1,0 +1,420 @@
+"""The general surrogate: one model over the dimensionless groups, for any bearing size and oil, with error bars.
+
+:class:`GeneralSurrogate` learns the targets of :mod:`.groups` (ε, φ, ln‖K̄‖, K̄/‖K̄‖, ln‖C̄‖, C̄/‖C̄‖,
+h_min/F) over the features (ln S, L/D, ln F/R, m, d0/F, γ) with a deep ensemble (:mod:`.ensemble`). A query
+is dimensional — the columns of :data:`~.groups.QUERY_COLUMNS`, missing ones taken from the training base
+case — and so is the answer: ε, φ (deg), K (N/m), C (N·s/m), h_min (m), each with ``<name>_std``, the
+calibrated standard uncertainty (± 1.96 ``_std`` is the 95 % band, calibrated on held-out rows), and
+``outside_domain``: a query whose groups leave the trained domain is flagged (default) or refused.
+
+On disk: ``surrogate.json`` (format ``hydrobearing.general-surrogate/1``: domain, defaults, band scales,
+training record) and ``ensemble/`` (the members' JSON and torch weights, loaded ``weights_only``); no pickle.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from .._checks import check_choice, check_range
+from ..errors import ArtifactError, InvalidParameterError
+from . import _io, groups
+from .base import check_fitted
+from .ensemble import Z95, EnsembleRegressor, band_scale, mean_and_spread
+
+FORMAT = "hydrobearing.general-surrogate/1"
+META = "surrogate.json"
+OUTSIDE_DOMAIN = "outside_domain"
+OUTSIDE_MODES = ("flag", "refuse")
+#: How each group is formed, for the message that refuses a query outside the domain.
+_GROUP_TEXT = {
+    "sommerfeld": "S = viscosity·speed·length·stator_radius³/(π·load·clearance²)",
+    "length_to_diameter": "L/D = length/(2·stator_radius)",
+    "clearance_ratio": "F/R = clearance/stator_radius",
+    "preload": "preload m",
+    "wear_ratio": "d0/F = wear_depth/clearance",
+    "wear_angle_deg": "wear angle γ (deg)",
+}
+# Valid range of each dimensional query column on its own (unit in groups.QUERY_UNITS); the domain checks
+# the combinations.
+_QUERY_LIMITS = {
+    "stator_radius": (0.0, math.inf, "neither"),
+    "clearance": (0.0, math.inf, "neither"),
+    "length": (0.0, math.inf, "neither"),
+    "viscosity": (0.0, math.inf, "neither"),
+    "speed": (0.0, math.inf, "neither"),
+    "load": (0.0, math.inf, "neither"),
+    "preload": (0.0, 1.0, "left"),
+    "wear_depth": (0.0, math.inf, "left"),
+    "wear_angle_deg": (-180.0, 180.0, "both"),
+}
+# The band-scale floor per output: a spread below this fraction of the output's typical size on the
+# calibration rows is treated as this size (a vanishing spread must not make the calibration ratio infinite).
+_SPREAD_FLOOR_FRACTION = 1e-6
+
+
+def query_from_rows(frame: pd.DataFrame, base: Mapping[str, Any]) -> pd.DataFrame:
+    """The dimensional query columns of dataset rows: each row's inputs put into the base case.
+
+    Parameters
+    ----------
+    frame : DataFrame
+        Rows in the datasets layout (input columns by their dataset names, derived ones included).
+    base : mapping
+        The dataset's base case (``metadata["spec"]["base"]``).
+    """
+    from ..datasets.evaluate import case_for_sample
+    from ..datasets.spec import DERIVED_INPUTS, INPUT_PATHS
+
+    names = [c for c in frame.columns if c in INPUT_PATHS or c in DERIVED_INPUTS]
+    values = frame[names].to_numpy(dtype=float)
+    rows = []
+    for row in values:
+        case = case_for_sample(base, dict(zip(names, row, strict=True)))
+        b, f, o = case.get("bearing", {}), case.get("fluid", {}), case.get("operation", {})
+        rows.append(
+            (
+                b.get("stator_radius", math.nan),
+                b.get("clearance", math.nan),
+                b.get("length", math.nan),
+                f.get("viscosity", math.nan),
+                o.get("speed", math.nan),
+                o.get("load", math.nan),
+                b.get("preload", 0.0),
+                b.get("wear_depth", 0.0),
+                b.get("wear_angle_deg", 0.0),
+            )
+        )
+    return pd.DataFrame(rows, columns=list(groups.QUERY_COLUMNS), index=frame.index, dtype=float)
+
+
+# Dataset inputs that are one of the groups: dataset input name -> group name.
+_GROUP_INPUTS = {
+    "sommerfeld_number": "sommerfeld",
+    "length_to_diameter": "length_to_diameter",
+    "clearance_ratio": "clearance_ratio",
+    "preload": "preload",
+    "wear_ratio": "wear_ratio",
+    "wear_angle_deg": "wear_angle_deg",
+}
+
+
+def _design_box_groups(metadata: Mapping[str, Any] | None) -> dict[str, tuple[float, float]]:
+    inputs = ((metadata or {}).get("spec") or {}).get("inputs") or {}
+    box = {}
+    for name, value in inputs.items():
+        if name in _GROUP_INPUTS:
+            low, high = (value, value) if isinstance(value, (int, float)) else value
+            box[_GROUP_INPUTS[name]] = (float(low), float(high))
+    return box
+
+
+def base_of(frame: pd.DataFrame) -> dict[str, Any]:
+    """The base case stored in a dataset frame's metadata (``attrs["metadata"]["spec"]["base"]``)."""
+    spec = (frame.attrs.get("metadata") or {}).get("spec") or {}
+    base = spec.get("base") if isinstance(spec, Mapping) else None
+    if not isinstance(base, Mapping):
+        raise InvalidParameterError("the training frame has no base case in attrs['metadata']['spec']['base']")
+    return dict(base)
+
+
+class GeneralSurrogate:
+    """Deep-ensemble surrogate over the dimensionless groups (see the module docstring).
+
+    Parameters
+    ----------
+    members : int
+        Networks in the ensemble (≥ 2: the spread needs two).
+    params : mapping, optional
+        :class:`~.nn.NeuralNetRegressor` arguments (less ``seed``, ``log_features``).
+    seed : int
+        Seed of the first member.
+    domain : mapping, optional
+        Trained domain, group → (low, high) in :data:`~.groups.GROUPS` (S, L/D, F/R, m, d0/F, γ deg); by
+        default the training rows' span. Queries outside it are flagged or refused.
+    """
+
+    def __init__(
+        self,
+        members: int = 5,
+        params: Mapping[str, Any] | None = None,
+        seed: int = 0,
+        domain: Mapping[str, tuple[float, float]] | None = None,
+    ) -> None:
+        self.members = members
+        self.params = params
+        self.seed = seed
+        self.domain = domain
+
+    # ------------------------------------------------------------------ contract
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        """Dimensional query columns (any subset; missing ones default to :attr:`defaults`)."""
+        return groups.QUERY_COLUMNS
+
+    @property
+    def output_names(self) -> tuple[str, ...]:
+        return groups.OUTPUTS
+
+    @property
+    def bounds(self) -> dict[str, tuple[float, float]]:
+        """The trained domain in the groups, group → (low, high)."""
+        check_fitted(self, "domain_")
+        return dict(self.domain_)
+
+    @property
+    def defaults(self) -> dict[str, float]:
+        """Query values used for missing columns (the training base case), in the columns' units."""
+        check_fitted(self, "defaults_")
+        return dict(self.defaults_)
+
+    def _check_domain(self, domain: Mapping[str, Any]) -> dict[str, tuple[float, float]]:
+        unknown = sorted(set(domain) - set(groups.GROUPS))
+        if unknown:
+            raise InvalidParameterError(f"domain names unknown group(s) {unknown}; valid: {list(groups.GROUPS)}")
+        result = {}
+        for name, value in domain.items():
+            try:
+                low, high = (float(v) for v in value)
+            except (TypeError, ValueError):
+                raise InvalidParameterError(f"domain.{name} must be [low, high]; got {value!r}") from None
+            if not low <= high:
+                raise InvalidParameterError(f"domain.{name} must have low <= high; got [{low}, {high}]")
+            result[name] = (low, high)
+        return result
+
+    def fit(
+        self,
+        frame: pd.DataFrame,
+        validation: pd.DataFrame,
+        base: Mapping[str, Any] | None = None,
+        progress=None,
+    ) -> GeneralSurrogate:
+        """Learn from dataset rows (``status == "ok"``), early-stop and calibrate on ``validation``.
+
+        Parameters
+        ----------
+        frame, validation : DataFrame
+            Dataset rows (datasets layout) with :data:`~.groups.OUTPUTS` columns.
+        base : mapping, optional
+            The dataset's base case; by default ``frame.attrs["metadata"]["spec"]["base"]``.
+        progress : callable, optional
+            Called as ``progress(k, members, member)`` after each member's fit.
+        """
+        base = base_of(frame) if base is None else dict(base)
+        frame = frame[frame["status"] == "ok"] if "status" in frame else frame
+        validation = validation[validation["status"] == "ok"] if "status" in validation else validation
+        if len(frame) < 10 or len(validation) < 10:
+            raise InvalidParameterError(
+                f"need at least 10 training and 10 validation rows; got {len(frame)} and {len(validation)}"
+            )
+        query, query_val = query_from_rows(frame, base), query_from_rows(validation, base)
+        X, X_val = groups.features(query), groups.features(query_val)
+        y, y_val = groups.targets(frame, query), groups.targets(validation, query_val)
+        span = groups.groups(query)
+        domain = {n: (float(span[n].min()), float(span[n].max())) for n in groups.GROUPS}
+        # A sample design never reaches the corners of its box (preload 0, say): the span is widened to the
+        # dataset's design box for the groups the spec samples directly.
+        for name, (low, high) in _design_box_groups(frame.attrs.get("metadata")).items():
+            domain[name] = (min(domain[name][0], low), max(domain[name][1], high))
+        if self.domain is not None:
+            asked = self._check_domain(self.domain)
+            for name, (low, high) in asked.items():
+                if low < domain[name][0] * (1 - 1e-9) - 1e-12 or high > domain[name][1] * (1 + 1e-9) + 1e-12:
+                    raise InvalidParameterError(
+                        f"domain.{name} [{low:g}, {high:g}] reaches beyond the training rows' span "
+                        f"[{domain[name][0]:g}, {domain[name][1]:g}]: the surrogate would extrapolate"
+                    )
+            domain.update(asked)
+        params = {k: v for k, v in dict(self.params or {}).items() if k not in ("seed", "log_features")}
+        ensemble = EnsembleRegressor(self.members, params, self.seed).fit(X, y, X_val, y_val, progress=progress)
+        self.ensemble_ = ensemble
+        self.domain_ = domain
+        self.defaults_ = {n: float(np.median(query[n])) for n in groups.QUERY_COLUMNS}
+        # Calibrate the spread on the validation rows, in the dimensional outputs.
+        values = groups.outputs(ensemble.predict_members(X_val), query_val)
+        mean, spread = mean_and_spread(values)
+        true = np.column_stack([validation[n].to_numpy(dtype=float) for n in groups.OUTPUTS])
+        floor = _SPREAD_FLOOR_FRACTION * np.maximum(np.median(np.abs(true), axis=0), 1e-300)
+        self.band_scale_ = band_scale(mean - true, spread, floor)
+        self.spread_floor_ = floor
+        self.n_train_ = len(X)
+        self.n_calibration_ = len(X_val)
+        return self
+
+    # ------------------------------------------------------------------ queries
+    def complete_query(self, query: Any) -> pd.DataFrame:
+        """The query as a frame of all :data:`~.groups.QUERY_COLUMNS`, missing ones from :attr:`defaults`.
+
+        Raises
+        ------
+        InvalidParameterError
+            An unknown column, or a value outside its own valid range (named, with the range and unit).
+        """
+        check_fitted(self, "defaults_")
+        if isinstance(query, Mapping):
+            query = pd.DataFrame({k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in query.items()})
+        if not isinstance(query, pd.DataFrame):
+            raise InvalidParameterError(
+                f"query must be a DataFrame or a mapping of columns; got {type(query).__name__}"
+            )
+        unknown = [c for c in query.columns if c not in groups.QUERY_COLUMNS]
+        if unknown:
+            raise InvalidParameterError(f"query has unknown column(s) {unknown}; valid: {list(groups.QUERY_COLUMNS)}")
+        full = pd.DataFrame(index=query.index)
+        for name in groups.QUERY_COLUMNS:
+            if name in query:
+                values = query[name].to_numpy(dtype=float)
+                low, high, closed = _QUERY_LIMITS[name]
+                bad = ~np.isfinite(values) | (values < low) | (values > high)
+                bad |= (values == low) & (closed in ("neither", "right"))
+                bad |= (values == high) & (closed in ("neither", "left"))
+                if np.any(bad):
+                    check_range(
+                        name,
+                        float(values[np.flatnonzero(bad)[0]]),
+                        low,
+                        high,
+                        unit=groups.QUERY_UNITS[name],
+                        closed=closed,
+                    )
+                full[name] = values
+            else:
+                full[name] = self.defaults_[name]
+        return full
+
+    def outside(self, query: pd.DataFrame) -> np.ndarray:
+        """Bool per row of a complete query: some group outside the trained domain."""
+        check_fitted(self, "domain_")
+        g = groups.groups(query)
+        out = np.zeros(len(g), dtype=bool)
+        for name, (low, high) in self.domain_.items():
+            v = g[name].to_numpy()
+            out |= (v < low) | (v > high)
+        return out
+
+    def _refuse(self, query: pd.DataFrame, outside: np.ndarray) -> None:
+        g = groups.groups(query)
+        row = int(np.flatnonzero(outside)[0])
+        for name, (low, high) in self.domain_.items():
+            v = float(g[name].iloc[row])
+            if not low <= v <= high:
+                raise InvalidParameterError(
+                    f"query row {row}: {_GROUP_TEXT[name]} = {v:.4g} is outside the trained domain "
+                    f"[{low:.4g}, {high:.4g}] ({int(outside.sum())} row(s) outside); pass outside='flag' to "
+                    "get a flagged extrapolation"
+                )
+
+    def predict(self, query: Any, outside: str = "flag") -> pd.DataFrame:
+        """Dimensional outputs with calibrated uncertainties.
+
+        Parameters
+        ----------
+        query : DataFrame or mapping
+            Any of :data:`~.groups.QUERY_COLUMNS` (stator_radius m, clearance m, length m, viscosity Pa·s,
+            speed rad/s, load N, preload -, wear_depth m, wear_angle_deg deg); missing ones default to
+            :attr:`defaults`.
+        outside : {"flag", "refuse"}
+            A row outside the trained domain: flagged in ``outside_domain`` (and predicted), or refused
+            with InvalidParameterError.
+
+        Returns
+        -------
+        DataFrame
+            :data:`~.groups.OUTPUTS` (ε -, φ deg, K N/m, C N·s/m, h_min m), ``<output>_std`` (calibrated
+            standard uncertainty, same unit; ± 1.96 × it is the 95 % band) and ``outside_domain``.
+        """
+        check_fitted(self, "ensemble_")
+        check_choice("outside", outside, OUTSIDE_MODES)
+        full = self.complete_query(query)
+        flags = self.outside(full)
+        if outside == "refuse" and flags.any():
+            self._refuse(full, flags)
+        values = groups.outputs(self.ensemble_.predict_members(groups.features(full)), full)
+        mean, spread = mean_and_spread(values)
+        std = self.band_scale_ * np.maximum(spread, self.spread_floor_) / Z95
+        data: dict[str, Any] = {name: mean[:, j] for j, name in enumerate(groups.OUTPUTS)}
+        data.update({f"{name}_std": std[:, j] for j, name in enumerate(groups.OUTPUTS)})
+        data[OUTSIDE_DOMAIN] = flags
+        return pd.DataFrame(data, index=full.index)
+
+    def predict_members(self, query: Any) -> np.ndarray:
+        """Each member's dimensional outputs, shape (members, n, 11), for a (completed) query."""
+        check_fitted(self, "ensemble_")
+        full = self.complete_query(query)
+        return groups.outputs(self.ensemble_.predict_members(groups.features(full)), full)
+
+    # ------------------------------------------------------------------ artifacts
+    def to_dict(self) -> dict[str, Any]:
+        check_fitted(self, "ensemble_")
+        from .. import __version__
+
+        return {
+            "format": FORMAT,
+            "kind": "ensemble",
+            "features": list(groups.FEATURES),
+            "targets": list(groups.TARGETS),
+            "outputs": list(groups.OUTPUTS),
+            "query_columns": list(groups.QUERY_COLUMNS),
+            "domain": {k: list(v) for k, v in self.domain_.items()},
+            "defaults": self.defaults_,
+            "band_scale": self.band_scale_.tolist(),
+            "spread_floor": self.spread_floor_.tolist(),
+            "n_train": int(self.n_train_),
+            "n_calibration": int(self.n_calibration_),
+            "hyperparameters": {"members": int(self.members), "params": dict(self.params or {}), "seed": self.seed},
+            "hydrobearing_version": __version__,
+        }
+
+    def save(self, directory: str | os.PathLike, extra: Mapping[str, Any] | None = None) -> Path:
+        """Write ``surrogate.json`` (with ``extra`` under ``"record"``) and ``ensemble/``; return the path."""
+        check_fitted(self, "ensemble_")
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        self.ensemble_.save(directory / "ensemble")
+        meta = self.to_dict()
+        if extra:
+            meta["record"] = dict(extra)
+        _io.write_json(directory / META, meta)
+        return directory
+
+    @classmethod
+    def load(cls, directory: str | os.PathLike) -> GeneralSurrogate:
+        """Read a surrogate written by :meth:`save`; anything inconsistent raises ArtifactError."""
+        directory = Path(directory)
+        meta = _io.read_json(directory / META, FORMAT)
+        try:
+            if (
+                list(meta["features"]) != list(groups.FEATURES)
+                or list(meta["targets"]) != list(groups.TARGETS)
+                or list(meta["outputs"]) != list(groups.OUTPUTS)
+            ):
+                raise ArtifactError(f"{directory / META} was written for other features, targets or outputs")
+            hyper = meta["hyperparameters"]
+            model = cls(int(hyper["members"]), dict(hyper["params"]), int(hyper["seed"]))
+            domain = model._check_domain(meta["domain"])
+            defaults = {n: float(meta["defaults"][n]) for n in groups.QUERY_COLUMNS}
+            scale = np.asarray(meta["band_scale"], dtype=float)
+            floor = np.asarray(meta["spread_floor"], dtype=float)
+        except (KeyError, TypeError, ValueError, InvalidParameterError) as exc:
+            raise ArtifactError(f"{directory / META} is malformed: {exc}") from None
+        if scale.shape != (len(groups.OUTPUTS),) or floor.shape != scale.shape:
+            raise ArtifactError(f"{directory / META}: band_scale and spread_floor need {len(groups.OUTPUTS)} values")
+        ensemble = EnsembleRegressor.load(directory / "ensemble")
+        if (ensemble.n_features_in_, ensemble.n_outputs_) != (len(groups.FEATURES), len(groups.TARGETS)):
+            raise ArtifactError(f"ensemble in {directory} has the wrong shape for the groups")
+        model.ensemble_ = ensemble
+        model.domain_ = domain
+        model.defaults_ = defaults
+        model.band_scale_ = scale
+        model.spread_floor_ = floor
+        model.n_train_ = int(meta.get("n_train", 0))
+        model.n_calibration_ = int(meta.get("n_calibration", 0))
+        model.record_ = dict(meta.get("record", {}))
+        return model

@@ -1,0 +1,247 @@
+"""Training of the general surrogate (``surrogates = ["ensemble"]``): fit, calibrate, adaptive rounds, score.
+
+:func:`train_general` is what ``hydrobearing train training/general.toml`` runs:
+
+1. the usable rows of the dataset are split (seeded) into train / validation / test;
+2. the deep ensemble is fitted on the train rows, early-stopped and its spread calibrated on the validation
+   rows (:class:`~.general.GeneralSurrogate`);
+3. ``[adaptive]`` rounds: LHS candidates over the dataset's own box are scored by the members' disagreement
+   (the largest spread of a K or C term against its matrix's largest entry, or of ε), the next samples drawn
+   with probability proportional to that score are solved, added to the train rows, and the ensemble refitted;
+4. the test rows are scored per output (R², NRMSE) and per point (:func:`~.metrics.point_errors`), with the
+   coverage of the 95 % band; figures and the model directory go to ``output_dir``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ..errors import DatasetError
+from . import groups, metrics, plots
+from .config import TrainingConfig
+from .ensemble import Z95, coverage
+from .general import GeneralSurrogate, base_of, query_from_rows
+
+
+def usable(frame: pd.DataFrame) -> tuple[pd.DataFrame, dict[str, int]]:
+    """Rows with status ok and finite outputs; counts of what was left out."""
+    missing = [c for c in groups.OUTPUTS if c not in frame]
+    if missing:
+        raise DatasetError(f"dataset lacks output column(s) {missing}")
+    ok = (frame["status"] == "ok").to_numpy() if "status" in frame else np.ones(len(frame), bool)
+    finite = np.all(np.isfinite(frame[list(groups.OUTPUTS)].to_numpy(dtype=float)), axis=1)
+    rows = frame[ok & finite].reset_index(drop=True)
+    rows.attrs = dict(frame.attrs)
+    counts = {"rows": len(frame), "failed": int((~ok).sum()), "dropped_nonfinite": int((ok & ~finite).sum())}
+    counts["usable"] = len(rows)
+    return rows, counts
+
+
+def evaluate(model: GeneralSurrogate, rows: pd.DataFrame, base: Mapping[str, Any]) -> dict[str, Any]:
+    """Score ``model`` on solved rows: per-output table, per-point errors, goal summary, band coverage."""
+    predicted = model.predict(query_from_rows(rows, base))
+    scores = metrics.score_outputs(rows, predicted, groups.OUTPUTS)
+    errors = metrics.point_errors(rows, predicted)
+    half = Z95 * predicted[[f"{n}_std" for n in groups.OUTPUTS]].to_numpy()
+    err = predicted[list(groups.OUTPUTS)].to_numpy() - rows[list(groups.OUTPUTS)].to_numpy(dtype=float)
+    cover = pd.Series(coverage(err, half), index=list(groups.OUTPUTS), name="coverage_95")
+    return {
+        "predicted": predicted,
+        "scores": scores,
+        "errors": errors,
+        "goal": metrics.goal_summary(errors),
+        "coverage": cover,
+    }
+
+
+def disagreement(model: GeneralSurrogate, query: pd.DataFrame) -> np.ndarray:
+    """Per query row, the members' worst spread: a K or C term's std / the matrix's largest |entry|, or ε's
+    std / the goal on ε (so that one unit of score is one unit of the accuracy goal)."""
+    values = model.predict_members(query)
+    mean, spread = values.mean(axis=0), values.std(axis=0, ddof=1)
+    out = groups.OUTPUTS
+    k = [out.index(n) for n in groups.STIFFNESS]
+    c = [out.index(n) for n in groups.DAMPING]
+    score_k = spread[:, k].max(axis=1) / np.abs(mean[:, k]).max(axis=1) / metrics.GOAL["coefficient_p95"]
+    score_c = spread[:, c].max(axis=1) / np.abs(mean[:, c]).max(axis=1) / metrics.GOAL["coefficient_p95"]
+    score_e = spread[:, out.index("eccentricity_ratio")] / metrics.GOAL["eccentricity_max"]
+    return np.maximum.reduce([score_k, score_c, score_e])
+
+
+def candidates(metadata: Mapping[str, Any], n: int, seed: int) -> pd.DataFrame:
+    """``n`` LHS points over the dataset spec's own input box (its inputs, log ones geometric), seed ``seed``."""
+    from ..datasets.design import design_inputs
+    from ..datasets.spec import load_spec
+
+    spec = load_spec(metadata["spec"], check_cases=False)
+    spec = dataclasses.replace(spec, design=dataclasses.replace(spec.design, method="lhs", samples=n, seed=seed))
+    return design_inputs(spec)
+
+
+def solve_rows(design: pd.DataFrame, base: Mapping[str, Any], workers: int = 1) -> pd.DataFrame:
+    """Solve the rows of a design with the datasets' evaluator (failures recorded, as in a dataset)."""
+    from ..datasets.evaluate import evaluate_sample, solve_sample
+
+    names = [c for c in design.columns if c != "sample_id"]
+    jobs = [dict(zip(names, map(float, row), strict=True)) for row in design[names].to_numpy()]
+    if workers > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(workers) as pool:
+            results = list(pool.map(_solve_one, [(dict(base), j) for j in jobs], chunksize=4))
+    else:
+        results = [evaluate_sample(solve_sample, base, j, False)[0] for j in jobs]
+    rows = [
+        {**({"sample_id": sid} if "sample_id" in design else {}), **j, **r}
+        for sid, j, r in zip(design.get("sample_id", range(len(jobs))), jobs, results, strict=True)
+    ]
+    return pd.DataFrame(rows)
+
+
+def _solve_one(args: tuple[dict, dict]) -> dict:
+    from ..datasets.evaluate import evaluate_sample, solve_sample
+
+    base, inputs = args
+    return evaluate_sample(solve_sample, base, inputs, False)[0]
+
+
+def _curve_row(stage: str, n_train: int, result: dict[str, Any]) -> dict[str, Any]:
+    g = result["goal"]
+    return {"stage": stage, "train_size": n_train, **{k: g[k] for k in g if k != "points"}}
+
+
+def train_general(
+    config: TrainingConfig,
+    frame: pd.DataFrame,
+    output_dir: Path,
+    log: Callable[[str], None] = print,
+) -> dict[str, Any]:
+    """Train the general surrogate of ``config`` on ``frame`` (a loaded dataset); see the module docstring.
+
+    Returns
+    -------
+    dict
+        ``model`` (GeneralSurrogate), ``model_dir``, ``sizes``, ``scores``, ``goal``, ``coverage``,
+        ``errors`` (test, per point), ``curve`` (DataFrame: after each round), ``fit_seconds``,
+        ``solve_seconds`` (adaptive solves).
+    """
+    from .train import split_indices
+
+    metadata = frame.attrs.get("metadata") or {}
+    base = base_of(frame)
+    rows, counts = usable(frame)
+    positions = split_indices(len(rows), config.split)
+    parts = {name: rows.iloc[idx].reset_index(drop=True) for name, idx in positions.items()}
+    # Rows the train_size cap left out: the plain-LHS comparison of the adaptive rounds draws from them.
+    used = np.concatenate(list(positions.values()))
+    spare = rows.drop(index=used).reset_index(drop=True)
+    sizes = {**counts, **{name: len(idx) for name, idx in positions.items()}, "spare": len(spare)}
+    ens = dict(config.ensemble)
+    domain = ens.get("domain")
+
+    def make() -> GeneralSurrogate:
+        return GeneralSurrogate(int(ens.get("members", 5)), dict(config.nn), int(ens.get("seed", 0)), domain)
+
+    def fit(train_rows: pd.DataFrame) -> tuple[GeneralSurrogate, float]:
+        start = time.perf_counter()
+        model = make().fit(
+            train_rows,
+            parts["validation"],
+            base,
+            progress=lambda k, n, m: log(f"  member {k}/{n}: {m.n_epochs_} epochs, best {m.best_epoch_}"),
+        )
+        return model, time.perf_counter() - start
+
+    log(f"fitting {int(ens.get('members', 5))} members on {len(parts['train'])} rows")
+    train_rows = parts["train"]
+    model, fit_seconds = fit(train_rows)
+    result = evaluate(model, parts["test"], base)
+    curve = [_curve_row("initial", len(train_rows), result)]
+    log(f"round 0 ({len(train_rows)} rows): {metrics.format_goal(result['goal'])}")
+    solve_seconds = 0.0
+    adaptive = config.adaptive
+    plain_rows = train_rows
+    for r in range(1, adaptive.rounds + 1):
+        pool = candidates(metadata, adaptive.candidates, adaptive.seed + r)
+        score = disagreement(model, query_from_rows(pool, base))
+        rng = np.random.default_rng(adaptive.seed + r)
+        pick = rng.choice(len(pool), size=adaptive.samples_per_round, replace=False, p=score / score.sum())
+        start = time.perf_counter()
+        new = solve_rows(pool.iloc[np.sort(pick)].reset_index(drop=True), base, adaptive.workers)
+        solve_seconds += time.perf_counter() - start
+        new_ok, _ = usable(new)
+        log(
+            f"round {r}: solved {len(new)} candidates ({len(new) - len(new_ok)} failed) "
+            f"in {time.perf_counter() - start:.0f} s"
+        )
+        train_rows = pd.concat([train_rows, new_ok], ignore_index=True)
+        train_rows.attrs = dict(rows.attrs)
+        model, seconds = fit(train_rows)
+        fit_seconds += seconds
+        result = evaluate(model, parts["test"], base)
+        curve.append(_curve_row(f"adaptive {r}", len(train_rows), result))
+        log(f"round {r} ({len(train_rows)} rows): {metrics.format_goal(result['goal'])}")
+        # Plain LHS with the same number of rows, from the dataset rows the train_size cap left unused.
+        extra = len(train_rows) - len(plain_rows)
+        if 0 < extra <= len(spare):
+            plain_rows = pd.concat(
+                [parts["train"], spare.iloc[: len(train_rows) - len(parts["train"])]], ignore_index=True
+            )
+            plain_rows.attrs = dict(rows.attrs)
+            plain, _ = fit(plain_rows)
+            curve.append(_curve_row("plain lhs", len(plain_rows), evaluate(plain, parts["test"], base)))
+            log(
+                f"plain LHS ({len(plain_rows)} rows): p95 {100 * curve[-1]['coefficient_p95']:.2f} %, "
+                f"max {100 * curve[-1]['coefficient_max']:.2f} %"
+            )
+    output_dir = Path(output_dir)
+    output_dir.mkdir(parents=True, exist_ok=True)
+    record = {
+        "dataset": {
+            "path": config.data.dataset,
+            "spec_hash": metadata.get("spec_hash") or metadata.get("hash"),
+            "grid": (metadata.get("spec") or {}).get("base", {}).get("grid"),
+        },
+        "sizes": {**sizes, "train_final": len(train_rows)},
+        # Which dataset rows trained and calibrated the model: a dataset still being generated (or resumed
+        # later) has more rows than these, and the same ids reproduce the same fit.
+        "sample_ids": {
+            name: sorted(int(v) for v in part["sample_id"]) for name, part in parts.items() if "sample_id" in part
+        },
+        "test_goal": result["goal"],
+        "test_coverage_95": result["coverage"].to_dict(),
+        "fit_seconds": fit_seconds,
+        "adaptive_solve_seconds": solve_seconds,
+    }
+    model_dir = model.save(output_dir / "ensemble", extra=record)
+    result["scores"].to_csv(output_dir / "ensemble_test_metrics.csv", index_label="output")
+    result["errors"].to_csv(output_dir / "ensemble_test_point_errors.csv", index_label="row")
+    curve_frame = pd.DataFrame(curve)
+    curve_frame.to_csv(output_dir / "adaptive_curve.csv", index=False)
+    plots.parity_plot(
+        parts["test"],
+        result["predicted"],
+        groups.OUTPUTS,
+        output_dir / "ensemble_parity.png",
+        title=f"{config.name}: ensemble on the test split ({len(parts['test'])} rows)",
+        scores=result["scores"],
+    )
+    return {
+        "model": model,
+        "model_dir": model_dir,
+        "sizes": {**sizes, "train": len(train_rows)},
+        "scores": result["scores"],
+        "goal": result["goal"],
+        "coverage": result["coverage"],
+        "errors": result["errors"],
+        "curve": curve_frame,
+        "fit_seconds": fit_seconds,
+        "solve_seconds": solve_seconds,
+    }
