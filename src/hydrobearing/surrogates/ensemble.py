@@ -18,7 +18,7 @@ import numpy as np
 from .._checks import check_int
 from ..errors import ArtifactError
 from . import _io
-from .base import check_fitted
+from .validation import check_fitted
 
 FORMAT = "hydrobearing.ensemble/1"
 META = "ensemble.json"

@@ -22,11 +22,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .._checks import check_choice, check_range
+from .._checks import check_choice
 from ..errors import ArtifactError, InvalidParameterError
+from ..names import GROUPS, INPUTS
 from . import _io, groups
-from .base import check_fitted
 from .ensemble import Z95, EnsembleRegressor, band_scale, mean_and_spread
+from .validation import check_fitted
 
 FORMAT = "hydrobearing.general-surrogate/1"
 META = "surrogate.json"
@@ -34,25 +35,12 @@ OUTSIDE_DOMAIN = "outside_domain"
 OUTSIDE_MODES = ("flag", "refuse")
 #: How each group is formed, for the message that refuses a query outside the domain.
 _GROUP_TEXT = {
-    "sommerfeld": "S = viscosity·speed·length·stator_radius³/(π·load·clearance²)",
-    "length_to_diameter": "L/D = length/(2·stator_radius)",
-    "clearance_ratio": "F/R = clearance/stator_radius",
+    "sommerfeld": GROUPS["sommerfeld_number"].formula,
+    "length_to_diameter": GROUPS["length_to_diameter"].formula,
+    "clearance_ratio": GROUPS["clearance_ratio"].formula,
     "preload": "preload m",
-    "wear_ratio": "d0/F = wear_depth/clearance",
+    "wear_ratio": GROUPS["wear_ratio"].formula,
     "wear_angle_deg": "wear angle γ (deg)",
-}
-# Valid range of each dimensional query column on its own (unit in groups.QUERY_UNITS); the domain checks
-# the combinations.
-_QUERY_LIMITS = {
-    "stator_radius": (0.0, math.inf, "neither"),
-    "clearance": (0.0, math.inf, "neither"),
-    "length": (0.0, math.inf, "neither"),
-    "viscosity": (0.0, math.inf, "neither"),
-    "speed": (0.0, math.inf, "neither"),
-    "load": (0.0, math.inf, "neither"),
-    "preload": (0.0, 1.0, "left"),
-    "wear_depth": (0.0, math.inf, "left"),
-    "wear_angle_deg": (-180.0, 180.0, "both"),
 }
 # The band-scale floor per output: a spread below this fraction of the output's typical size on the
 # calibration rows is treated as this size (a vanishing spread must not make the calibration ratio infinite).
@@ -271,19 +259,12 @@ class GeneralSurrogate:
         for name in groups.QUERY_COLUMNS:
             if name in query:
                 values = query[name].to_numpy(dtype=float)
-                low, high, closed = _QUERY_LIMITS[name]
+                low, high, closed = INPUTS[name].range
                 bad = ~np.isfinite(values) | (values < low) | (values > high)
                 bad |= (values == low) & (closed in ("neither", "right"))
                 bad |= (values == high) & (closed in ("neither", "left"))
                 if np.any(bad):
-                    check_range(
-                        name,
-                        float(values[np.flatnonzero(bad)[0]]),
-                        low,
-                        high,
-                        unit=groups.QUERY_UNITS[name],
-                        closed=closed,
-                    )
+                    INPUTS[name].check(float(values[np.flatnonzero(bad)[0]]))
                 full[name] = values
             else:
                 full[name] = self.defaults_[name]

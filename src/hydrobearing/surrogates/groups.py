@@ -36,6 +36,8 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InvalidParameterError
+from ..names import DAMPING, INPUTS, MATRIX_INDEX, STIFFNESS
+from ..names import OUTPUTS as OUTPUT_NAMES
 
 #: Dimensional query columns (SI; the wear angle in degrees), in the order of the CLI flags.
 QUERY_COLUMNS = (
@@ -49,17 +51,7 @@ QUERY_COLUMNS = (
     "wear_depth",
     "wear_angle_deg",
 )
-QUERY_UNITS = {
-    "stator_radius": "m",
-    "clearance": "m",
-    "length": "m",
-    "viscosity": "Pa·s",
-    "speed": "rad/s",
-    "load": "N",
-    "preload": "-",
-    "wear_depth": "m",
-    "wear_angle_deg": "deg",
-}
+QUERY_UNITS = {name: INPUTS[name].unit or "-" for name in QUERY_COLUMNS}
 FEATURES = (
     "log_sommerfeld",
     "length_to_diameter",
@@ -68,20 +60,12 @@ FEATURES = (
     "wear_ratio",
     "wear_angle_deg",
 )
-#: The groups a user reads (the domain is stated in them): name -> how it is formed from the features.
+#: The groups a user reads (the domain is stated in them; names.GROUPS has the formulas).
 GROUPS = ("sommerfeld", "length_to_diameter", "clearance_ratio", "preload", "wear_ratio", "wear_angle_deg")
-_IJ = ("xx", "xy", "yx", "yy")
-STIFFNESS = tuple(f"k{ij}" for ij in _IJ)
-DAMPING = tuple(f"c{ij}" for ij in _IJ)
+_IJ = MATRIX_INDEX
 #: Dimensional outputs of a prediction (ε -, φ deg, K N/m, C N·s/m, h_min m).
 OUTPUTS = ("eccentricity_ratio", "attitude_angle_deg", *STIFFNESS, *DAMPING, "min_film")
-OUTPUT_UNITS = {
-    "eccentricity_ratio": "-",
-    "attitude_angle_deg": "deg",
-    **dict.fromkeys(STIFFNESS, "N/m"),
-    **dict.fromkeys(DAMPING, "N·s/m"),
-    "min_film": "m",
-}
+OUTPUT_UNITS = {name: OUTPUT_NAMES[name].unit or "-" for name in OUTPUTS}
 TARGETS = (
     "eccentricity_ratio",
     "attitude_angle_deg",
