@@ -1,0 +1,317 @@
+"""The general surrogate (``hydrobearing.surrogates.pretrained()``): similarity, domain, error bars, accuracy.
+
+Accuracy is judged against fresh solver runs at points drawn here, independently of the training data, on a
+bearing of another size, oil and speed than the training base case (the groups are what the model knows).
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from hydrobearing.case import run_case
+from hydrobearing.errors import ArtifactError, InvalidParameterError
+from hydrobearing.surrogates import groups, load, metrics, pretrained
+from hydrobearing.surrogates.ensemble import Z95, coverage
+from hydrobearing.surrogates.general import GeneralSurrogate
+
+# Two bearings with the same groups give the same dimensionless prediction up to round-off in the groups
+# (products of a few doubles, then a float32 network).
+SIMILAR_REL = 1e-5
+# The solver's own similarity: exact in the equations; the discrete solutions agree to the equilibrium
+# tolerance (residual 1e-8 of the load, ε to ~1e-6).
+SOLVER_SIMILAR_ABS = 1e-5
+# Share of hidden-point errors that must lie inside the predicted 95 % band: the goal is 90 %; with n points
+# per output the observed share scatters by about sqrt(0.95 · 0.05 / n) ≈ 0.04 for 30 points, so the fast
+# check asks 80 % over all outputs together (several hundred errors) and the slow one 90 %.
+FAST_COVERAGE = 0.80
+GOAL_COVERAGE = 0.90
+
+
+@pytest.fixture(scope="module")
+def model() -> GeneralSurrogate:
+    return pretrained()
+
+
+def bearing_query(radius, clearance_ratio, ld, viscosity, speed, s, preload=0.0, wear_ratio=0.0, gamma=0.0):
+    clearance = clearance_ratio * radius
+    length = 2 * ld * radius
+    load = viscosity * speed * length * radius**3 / (math.pi * s * clearance**2)
+    return {
+        "stator_radius": radius,
+        "clearance": clearance,
+        "length": length,
+        "viscosity": viscosity,
+        "speed": speed,
+        "load": load,
+        "preload": preload,
+        "wear_depth": wear_ratio * clearance,
+        "wear_angle_deg": gamma,
+    }
+
+
+def solve(query: dict, n_theta: int, n_z: int) -> dict:
+    keys = ("stator_radius", "clearance", "length", "preload", "wear_depth", "wear_angle_deg")
+    case = {
+        "bearing": {"geometry": "elliptical", **{k: query[k] for k in keys}},
+        "fluid": {"viscosity": query["viscosity"]},
+        "operation": {"speed": query["speed"], "load": query["load"]},
+        "grid": {"n_theta": n_theta, "n_z": n_z},
+        "model": {"cavitation": "reynolds", "film": "curved"},
+    }
+    r = run_case(case)
+    k, c = np.asarray(r["stiffness"]), np.asarray(r["damping"])
+    return {
+        "eccentricity_ratio": r["eccentricity_ratio"],
+        "attitude_angle_deg": r["attitude_angle_deg"],
+        **{f"k{ij}": k.flat[n] for n, ij in enumerate(("xx", "xy", "yx", "yy"))},
+        **{f"c{ij}": c.flat[n] for n, ij in enumerate(("xx", "xy", "yx", "yy"))},
+        "min_film": r["min_film"],
+    }
+
+
+# ---------------------------------------------------------------------------------------------- groups
+def test_targets_and_outputs_are_inverse():
+    rng = np.random.default_rng(0)
+    n = 20
+    query = {
+        "load": rng.uniform(10, 1e4, n),
+        "clearance": rng.uniform(2e-5, 2e-4, n),
+        "speed": rng.uniform(50, 1000, n),
+    }
+    out = {name: rng.normal(size=n) * 1e7 for name in groups.STIFFNESS + groups.DAMPING}
+    out.update(eccentricity_ratio=rng.uniform(0, 1, n), attitude_angle_deg=rng.uniform(0, 90, n))
+    out["min_film"] = rng.uniform(1e-6, 1e-4, n)
+    back = groups.outputs(groups.targets(out, query), query)
+    expected = np.column_stack([out[name] for name in groups.OUTPUTS])
+    np.testing.assert_allclose(back, expected, rtol=1e-12)
+
+
+def test_solver_similarity_same_groups_same_answer():
+    # The physics the surrogate rests on: two bearings, 2.5 times apart in size, other oil and speed, same groups.
+    a = bearing_query(0.05, 1.5e-3, 0.5, 0.02, 300.0, 0.4, preload=0.3)
+    b = bearing_query(0.02, 1.5e-3, 0.5, 0.1, 700.0, 0.4, preload=0.3)
+    ra, rb = solve(a, 32, 8), solve(b, 32, 8)
+    assert abs(ra["eccentricity_ratio"] - rb["eccentricity_ratio"]) < SOLVER_SIMILAR_ABS
+    ka = np.array([ra[n] for n in groups.STIFFNESS]) * a["clearance"] / a["load"]
+    kb = np.array([rb[n] for n in groups.STIFFNESS]) * b["clearance"] / b["load"]
+    np.testing.assert_allclose(ka, kb, atol=SOLVER_SIMILAR_ABS * np.abs(ka).max())
+
+
+def test_dimensional_round_trip_same_sommerfeld_same_eccentricity(model):
+    a = bearing_query(0.05, 1.5e-3, 0.5, 0.02, 300.0, 0.4, preload=0.3, wear_ratio=0.1, gamma=10.0)
+    b = bearing_query(0.02, 1.5e-3, 0.5, 0.1, 700.0, 0.4, preload=0.3, wear_ratio=0.1, gamma=10.0)
+    pa, pb = model.predict(a), model.predict(b)
+    assert pa["eccentricity_ratio"].iloc[0] == pytest.approx(pb["eccentricity_ratio"].iloc[0], rel=SIMILAR_REL)
+    for names, fa, fb in (
+        (groups.STIFFNESS, a["clearance"] / a["load"], b["clearance"] / b["load"]),
+        (groups.DAMPING, a["clearance"] * a["speed"] / a["load"], b["clearance"] * b["speed"] / b["load"]),
+    ):
+        np.testing.assert_allclose(pa[list(names)].to_numpy() * fa, pb[list(names)].to_numpy() * fb, rtol=SIMILAR_REL)
+    # The dimensional answers differ: the larger bearing is stiffer here.
+    assert not np.isclose(pa["kxx"].iloc[0], pb["kxx"].iloc[0])
+
+
+# ---------------------------------------------------------------------------------------------- queries
+def test_missing_columns_default_to_the_base_case(model):
+    full = model.complete_query({"load": [1000.0, 2000.0]})
+    assert list(full.columns) == list(groups.QUERY_COLUMNS)
+    assert full["clearance"].tolist() == [model.defaults["clearance"]] * 2
+    assert full["load"].tolist() == [1000.0, 2000.0]
+
+
+def test_outside_domain_is_flagged_by_default(model):
+    inside = bearing_query(0.05, 1.5e-3, 0.5, 0.02, 300.0, 0.4)
+    outside = bearing_query(0.05, 1.5e-3, 0.5, 0.02, 300.0, 10.0)  # S = 10 > 3
+    result = model.predict(pd.DataFrame([inside, outside]))
+    assert result["outside_domain"].tolist() == [False, True]
+    assert np.all(np.isfinite(result[list(groups.OUTPUTS)].to_numpy()))
+
+
+def test_outside_domain_is_refused_on_request(model):
+    outside = bearing_query(0.05, 1.5e-3, 0.5, 0.02, 300.0, 10.0)
+    with pytest.raises(InvalidParameterError, match=r"S = .* = 10 is outside the trained domain \[0\.03, 3\]"):
+        model.predict(outside, outside="refuse")
+
+
+def test_outside_domain_by_length_to_diameter(model):
+    q = bearing_query(0.05, 1.5e-3, 1.5, 0.02, 300.0, 0.4)
+    with pytest.raises(InvalidParameterError, match=r"L/D = length/\(2·stator_radius\) = 1\.5"):
+        model.predict(q, outside="refuse")
+
+
+def test_unknown_column_is_refused(model):
+    with pytest.raises(InvalidParameterError, match=r"unknown column\(s\) \['visocity'\]"):
+        model.predict({"visocity": 0.02})
+
+
+def test_negative_clearance_is_refused_with_its_unit(model):
+    with pytest.raises(InvalidParameterError, match=r"clearance must be in \(0, inf\) m; got -1e-05"):
+        model.predict({"clearance": -1e-5})
+
+
+def test_outside_mode_is_checked(model):
+    with pytest.raises(InvalidParameterError, match="outside must be one of"):
+        model.predict({"load": 1000.0}, outside="ignore")
+
+
+# ---------------------------------------------------------------------------------------------- artifacts
+def test_pretrained_round_trip(tmp_path, model):
+    copy = model.save(tmp_path / "copy")
+    again = load(copy)
+    q = bearing_query(0.04, 1e-3, 0.7, 0.03, 400.0, 0.2, preload=0.5)
+    pd.testing.assert_frame_equal(model.predict(q), again.predict(q))
+    assert isinstance(load("pretrained"), GeneralSurrogate)
+
+
+def test_replaced_weights_are_refused(tmp_path, model):
+    copy = model.save(tmp_path / "copy")
+    weights = copy / "ensemble" / "member-0" / "nn_weights.pt"
+    shutil.copy(copy / "ensemble" / "member-1" / "nn_weights.pt", weights)
+    with pytest.raises(ArtifactError, match="corrupt or was replaced"):
+        load(copy)
+
+
+def test_artifact_is_small(model):
+    from hydrobearing.surrogates import PRETRAINED
+
+    size = sum(p.stat().st_size for p in PRETRAINED.rglob("*") if p.is_file())
+    assert size < 3 * 2**20  # bytes: "a few MB at most" for the package
+
+
+# ---------------------------------------------------------------------------------------------- accuracy
+def hidden_points(n: int, seed: int) -> list[dict]:
+    """``n`` points uniform over the published domain (log-uniform S), on a bearing unlike the training one."""
+    rng = np.random.default_rng(seed)
+    points = []
+    for _ in range(n):
+        points.append(
+            bearing_query(
+                radius=0.03,
+                clearance_ratio=math.exp(rng.uniform(math.log(5e-4), math.log(2.5e-3))),
+                ld=rng.uniform(0.25, 1.0),
+                viscosity=0.012,
+                speed=600.0,
+                s=math.exp(rng.uniform(math.log(0.03), math.log(3.0))),
+                preload=rng.uniform(0.0, 0.7),
+                wear_ratio=rng.uniform(0.0, 0.5),
+                gamma=rng.uniform(-30.0, 30.0),
+            )
+        )
+    return points
+
+
+def score(model, points: list[dict], n_theta: int, n_z: int) -> tuple[dict, float]:
+    query = pd.DataFrame(points)
+    true = pd.DataFrame([solve(p, n_theta, n_z) for p in points])
+    predicted = model.predict(query)
+    assert not predicted["outside_domain"].any()
+    summary = metrics.goal_summary(metrics.point_errors(true, predicted))
+    err = predicted[list(groups.OUTPUTS)].to_numpy() - true[list(groups.OUTPUTS)].to_numpy()
+    half = Z95 * predicted[[f"{n}_std" for n in groups.OUTPUTS]].to_numpy()
+    return summary, float(coverage(err.ravel()[:, None], half.ravel()[:, None])[0])
+
+
+def test_error_bars_cover_fresh_solver_runs(model):
+    # 12 fresh points on the training grid (128 x 32): the band must hold most of the errors.
+    summary, share = score(model, hidden_points(12, seed=101), 128, 32)
+    assert share >= FAST_COVERAGE, summary
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="the shipped model misses the per-point goal (hidden points: p95 6.9 %, max 27 %; "
+    "docs/surrogates-general.md); strict, so this marker must go when a retrained model meets it",
+)
+def test_hidden_points_meet_the_goal_and_the_band(model):
+    # 40 fresh points on a finer grid than the training data (160 x 40): the per-point goal and 90 % coverage.
+    summary, share = score(model, hidden_points(40, seed=202), 160, 40)
+    assert share >= GOAL_COVERAGE
+    assert summary["meets_goal"], metrics.format_goal(summary)
+
+
+# ---------------------------------------------------------------------------------------------- config
+def test_config_refuses_an_unknown_ensemble_key():
+    from hydrobearing.surrogates.config import config_from_dict
+
+    with pytest.raises(InvalidParameterError, match=r"\[ensemble\]"):
+        config_from_dict({"data": {"dataset": "d"}, "surrogates": ["ensemble"], "ensemble": {"member": 5}})
+
+
+def test_config_refuses_adaptive_rounds_without_the_ensemble():
+    from hydrobearing.surrogates.config import config_from_dict
+
+    with pytest.raises(InvalidParameterError, match=r"\[adaptive\] rounds need surrogates = \['ensemble'\]"):
+        config_from_dict({"data": {"dataset": "d"}, "surrogates": ["nn"], "adaptive": {"rounds": 1}})
+
+
+def test_config_refuses_the_ensemble_beside_other_kinds():
+    from hydrobearing.surrogates.config import config_from_dict
+
+    with pytest.raises(InvalidParameterError, match="trains alone"):
+        config_from_dict({"data": {"dataset": "d"}, "surrogates": ["ensemble", "pce"]})
+
+
+def test_general_training_config_is_valid():
+    from pathlib import Path
+
+    from hydrobearing.surrogates.config import load_config
+
+    config = load_config(Path(__file__).resolve().parents[1] / "training" / "general.toml")
+    assert config.surrogates == ("ensemble",)
+    assert config.ensemble["domain"]["sommerfeld"] == [0.03, 3.0]
+
+
+# ---------------------------------------------------------------------------------------------- UQ
+# The Monte Carlo mean of the surrogate may differ from the solver's by its systematic error: bounded here by
+# the mean stated 95 % half-width (errors of neighbouring samples are correlated, so they do not average out).
+MC_SAMPLES = 16
+
+
+def test_uq_example_spec_loads_with_the_new_parameters():
+    from pathlib import Path
+
+    from hydrobearing import uq
+
+    spec = uq.load_spec(Path(__file__).resolve().parents[1] / "uq" / "general-tolerances.toml")
+    assert set(spec.parameter_names) == {"oil_temperature", "clearance", "length", "stator_radius"}
+    # Vogel's law at the base temperature gives the base viscosity of the case.
+    assert spec.viscosity_law.viscosity(50.0) == pytest.approx(spec.case["fluid"]["viscosity"], rel=1e-3)
+
+
+def test_uq_oil_temperature_needs_a_viscosity_law():
+    from hydrobearing import uq
+
+    data = {
+        "case": {"operation": {"speed": 100.0, "load": 10.0}},
+        "parameters": {"oil_temperature": {"distribution": "uniform", "lower": 40.0, "upper": 60.0}},
+        "evaluator": {"kind": "solver"},
+    }
+    with pytest.raises(InvalidParameterError, match=r"oil_temperature needs a \[viscosity_law\]"):
+        uq.spec_from_dict(data)
+
+
+def test_surrogate_monte_carlo_agrees_with_solver_monte_carlo(model):
+    from pathlib import Path
+
+    from hydrobearing import uq
+    from hydrobearing.uq.evaluators import SolverEvaluator, SurrogateEvaluator
+
+    spec = uq.load_spec(Path(__file__).resolve().parents[1] / "uq" / "general-tolerances.toml")
+    samples = uq.sample_inputs(spec, n=MC_SAMPLES, seed=5)
+    by_surrogate = SurrogateEvaluator(model, spec)(samples)
+    by_solver = SolverEvaluator(spec, workers=1)(samples)
+    assert not by_solver.failed.any() and not by_surrogate.outside.any()
+    names = ["eccentricity_ratio", *groups.STIFFNESS, *groups.DAMPING]
+    err = by_surrogate.outputs[names].to_numpy() - by_solver.outputs[names].to_numpy()
+    half = Z95 * by_surrogate.uncertainty[[f"{n}_std" for n in names]].to_numpy()
+    assert np.mean(np.abs(err) <= half) >= FAST_COVERAGE
+    mean_gap = np.abs(err.mean(axis=0))
+    assert np.all(mean_gap <= half.mean(axis=0)), dict(zip(names, mean_gap / half.mean(axis=0), strict=True))
+    share = by_surrogate.surrogate_error_share()
+    assert set(names) <= set(share.index) and np.all(share[names] >= 0)
