@@ -336,6 +336,13 @@ def _jsonable(obj: Any) -> Any:
     return obj
 
 
+def _si_unit(name: str) -> str:
+    from ..names import INPUTS, OUTPUTS
+
+    q = INPUTS.get(name) or OUTPUTS.get(name)
+    return (q.unit or "–") if q is not None else "?"
+
+
 def markdown_table(frame: pd.DataFrame, floatfmt: str = ".4g") -> str:
     """A DataFrame as a Markdown table (columns only; reset the index first to show it)."""
     cols = list(frame.columns)
@@ -415,7 +422,10 @@ def write_report(result: UQResult, outdir: str | Path) -> dict[str, Path]:
     conf = round(100 * result.spec.confidence)
     lines += ["", f"## Statistics (CLT {conf} % intervals)", ""]
     cols = ["name", "mean", "mean_ci_low", "mean_ci_high", "std", "std_ci_low", "std_ci_high", "cov"]
-    lines.append(markdown_table(stats[[*cols, "q05", "q50", "q95"]]))
+    shown = stats[[*cols, "q05", "q50", "q95"]].copy()
+    # SI values, as in statistics.csv: the unit beside each name (the main job's report shows engineering units).
+    shown.insert(1, "unit (SI)", [_si_unit(n) for n in shown["name"]])
+    lines.append(markdown_table(shown))
     if len(probs):
         lines += ["", f"## Threshold probabilities (Wilson {conf} % intervals)", ""]
         lines.append(markdown_table(probs[["name", "description", "count", "n", "probability", "ci_low", "ci_high"]]))
