@@ -22,10 +22,12 @@ ENV_VAR = "HYDROBEARING_MEMORY_LIMIT"
 #: Share of the physical memory one job may plan to use by default: the rest is the OS, other jobs, and
 #: the slack the estimates do not see.
 DEFAULT_FRACTION = 0.5
-#: Peak memory of one pressure solve and its K, C per grid node, bytes. Measured with benchmarks/hostile.py's
-#: probe (peak RSS over an idle interpreter) on 256 × 64 … 1024 × 256 grids: 2.3–3.1 kB/node for the Gumbel
-#: model and up to 3.9 kB/node for the Reynolds model (SuperLU fill grows like N log N); 6 kB leaves room for
-#: the larger grids' extra fill.
+#: Peak memory of one case solve (equilibrium, K and C) per grid node, bytes. Measured with
+#: benchmarks/memory_probe.py (peak RSS growth over the interpreter with the solver imported, one grid per
+#: process), before the core redesign: 2.4, 2.2 and 2.5 kB/node for the Gumbel model at 256 × 64, 512 × 128
+#: and 1024 × 256; 4.9 and 2.1 kB/node for the Reynolds model at 256 × 64 and 512 × 128 (the small grid's
+#: figure is mostly fixed cost). 6 kB/node bounds them all and leaves room for the extra SuperLU fill
+#: (N log N) of larger grids.
 BYTES_PER_GRID_NODE = 6_000
 #: Fixed part of one solve: interpreter, numpy and scipy already loaded are not counted; 64 MiB covers the
 #: solver's work arrays of a small grid.
