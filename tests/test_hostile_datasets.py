@@ -180,7 +180,7 @@ def test_workers_exit_when_the_job_is_killed(tmp_path):
         import json
         from hydrobearing.datasets import generate
         from hydrobearing.datasets.spec import load_spec
-        from hostile_helpers import slow_evaluator
+        from hostile_evaluators import slow_evaluator
         spec = load_spec(json.load(open({str(spec)!r})), check_cases=False)
         generate(spec, {str(tmp_path / "ds")!r}, workers=2, progress=False, evaluator=slow_evaluator)
         """

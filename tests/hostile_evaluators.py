@@ -1,4 +1,4 @@
-"""Module-level helpers for the hostile-input tests (importable by worker processes by name)."""
+"""Module-level evaluators for the hostile-input tests (importable by worker processes by name)."""
 
 from __future__ import annotations
 
