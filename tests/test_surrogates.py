@@ -263,9 +263,13 @@ def test_rows_outside_the_training_box_are_flagged(nn_model):
     above = list(centre)
     above[0] = bounds["speed"][1] * 1.01
     below = list(centre)
-    below[3] = -1e-6
+    below[1] = bounds["load"][0] * 0.99  # below the box, still a possible load
     flags = nn_model.predict(np.array([centre, above, below]))["outside_training_box"].tolist()
     assert flags == [False, True, True]
+    impossible = list(centre)
+    impossible[3] = -1e-6  # a negative wear depth has no answer: refused, not flagged
+    with pytest.raises(InvalidParameterError, match="wear_depth must be in"):
+        nn_model.predict(np.array([impossible]))
 
 
 def test_surrogate_refuses_bad_queries(nn_model):

@@ -61,7 +61,9 @@ def test_predict_flags_a_query_outside_the_training_box(trained, capsys):
     args = ["predict", str(trained / "nn"), "--speed", "5000", "--load", "50", "--preload", "0.2"]
     args += ["--wear-depth", "1e-5"]
     assert main(args) == 0
-    assert "outside the training box" in capsys.readouterr().out
+    captured = capsys.readouterr()
+    assert "outside the training box" in captured.err  # stdout holds only the table
+    assert "outside the training box" not in captured.out
 
 
 def test_predict_refuses_missing_inputs_and_missing_models(trained, capsys, tmp_path):
