@@ -64,6 +64,7 @@ def test_predict_flags_a_query_outside_the_training_box(trained, capsys):
     captured = capsys.readouterr()
     # The table (or JSON) alone on stdout; the warning on stderr.
     assert "outside the training box" in captured.err and "True" in captured.out
+    assert "outside the training box" not in captured.out
 
 
 def test_predict_refuses_missing_inputs_and_missing_models(trained, capsys, tmp_path):
