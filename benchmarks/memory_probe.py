@@ -1,5 +1,5 @@
 """Peak memory of one case solve (equilibrium, K and C) per grid node: the figure behind
-``hydrobearing._memory.BYTES_PER_GRID_NODE``.
+``hydrobearing.runtime.memory.BYTES_PER_GRID_NODE``.
 
     PYTHONPATH=src python benchmarks/memory_probe.py 512 128 gumbel
 

@@ -145,7 +145,7 @@ def test_solve_json_is_strict_json(tmp_path, capsys):
 
 # -- 9: memory estimated up front, refused with the estimate and the limit --------------------------------
 def test_a_grid_too_large_for_memory_is_refused_with_estimate_and_limit(tmp_path, capsys, monkeypatch):
-    from hydrobearing import _memory
+    from hydrobearing.runtime import memory as _memory
 
     monkeypatch.setenv(_memory.ENV_VAR, "1G")
     code, _, err = solve_cli(capsys, write_case(tmp_path, n_theta=4000, n_z=1000))
@@ -155,7 +155,7 @@ def test_a_grid_too_large_for_memory_is_refused_with_estimate_and_limit(tmp_path
 
 
 def test_the_memory_limit_is_user_settable(monkeypatch):
-    from hydrobearing import _memory
+    from hydrobearing.runtime import memory as _memory
 
     monkeypatch.setenv(_memory.ENV_VAR, "none")
     assert _memory.memory_limit() is None
@@ -171,7 +171,7 @@ def test_the_grid_estimate_bounds_a_measured_solve():
     # The constant is a bound, not a fit: a 64 x 16 solve with K and C runs in far less than its estimate.
     import resource
 
-    from hydrobearing import _memory
+    from hydrobearing.runtime import memory as _memory
 
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     solve_case(
@@ -187,8 +187,8 @@ def test_the_grid_estimate_bounds_a_measured_solve():
 
 
 def test_a_dataset_of_1e8_samples_is_refused_before_any_work(monkeypatch):
-    from hydrobearing import _memory
     from hydrobearing.datasets.spec import load_spec
+    from hydrobearing.runtime import memory as _memory
     from test_datasets import spec_dict
 
     monkeypatch.setenv(_memory.ENV_VAR, "4G")
@@ -197,8 +197,8 @@ def test_a_dataset_of_1e8_samples_is_refused_before_any_work(monkeypatch):
 
 
 def test_a_sweep_of_1e11_speeds_is_refused_before_any_work(monkeypatch):
-    from hydrobearing import _memory
     from hydrobearing.commands.studies import parse_speeds
+    from hydrobearing.runtime import memory as _memory
 
     monkeypatch.setenv(_memory.ENV_VAR, "4G")
     with pytest.raises(InvalidParameterError, match=r"--speeds count 100000000000 needs about"):

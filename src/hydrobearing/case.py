@@ -24,13 +24,12 @@ from typing import Any
 
 import numpy as np
 
-from . import config
 from ._checks import check_finite, check_keys
-from ._memory import check_grid
 from .dynamics.coefficients import DynamicCoefficients, dynamic_coefficients
 from .dynamics.equilibrium import EquilibriumResult, find_equilibrium
 from .dynamics.stability import GRAVITY, kxx_minus_kxy, lund_stability
 from .errors import InvalidParameterError
+from .fileio import toml
 from .geometry import Bearing, Groove, RotorState, make_profile
 from .names import COEFFICIENTS, INPUTS, OUTPUTS
 from .reynolds.cavitation import CAVITATION_MODELS, DEFAULT_CAVITATION
@@ -40,6 +39,7 @@ from .reynolds.loads import FilmLoads, film_loads
 from .reynolds.options import ModelOptions
 from .reynolds.pressure import PressureSolution, solve_pressure
 from .reynolds.problem import FilmProblem
+from .runtime.memory import check_grid
 
 #: Dimensionless coefficient columns, K̄ then C̄, in the order of COEFFICIENTS.
 BARS = tuple(f"{n}_bar" for n in COEFFICIENTS)
@@ -105,7 +105,7 @@ class Case:
 
 
 def _table(data: Mapping[str, Any], name: str, required: bool = True) -> dict:
-    return config.table(data, name, _KEYS[name], required=required, where="case")
+    return toml.table(data, name, _KEYS[name], required=required, where="case")
 
 
 def _require(table: dict, where: str, key: str) -> Any:
@@ -133,8 +133,8 @@ def load_case(source: str | Path | Mapping[str, Any]) -> Case:
     """Parse and validate a case from a TOML path or a dict (see the module docstring)."""
     if isinstance(source, Mapping):
         return _build_case(dict(source))
-    with config.in_file(source):
-        return _build_case(config.read_toml(source, "case file"))
+    with toml.in_file(source):
+        return _build_case(toml.read_toml(source, "case file"))
 
 
 def _build_case(data: dict[str, Any]) -> Case:

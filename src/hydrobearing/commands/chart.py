@@ -20,8 +20,8 @@ from typing import Any
 import numpy as np
 
 from ..case import Case, load_case
-from ..config import read_toml
 from ..errors import InvalidParameterError
+from ..fileio.toml import read_toml
 from ..plots.chart import OUTSIDE_MESSAGE
 from ..studies.chart import CHART_COLUMNS, ChartTable, load_for_sommerfeld, parse_sommerfeld_range
 

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-from ..config import read_toml
 from ..errors import InvalidParameterError
+from ..fileio.toml import read_toml
 
 
 @dataclass(frozen=True)

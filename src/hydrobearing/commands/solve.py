@@ -11,9 +11,9 @@ import math
 import sys
 from pathlib import Path
 
-from .. import _json
 from ..case import CaseResult, solve_case
 from ..errors import InvalidParameterError
+from ..fileio import json as _json
 
 #: Exit status of a case that was solved but did not converge (2 is a refused input, as for every command).
 EXIT_NOT_CONVERGED = 3

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .._memory import check_table
 from ..errors import InvalidParameterError
 from ..reynolds.cavitation import CAVITATION_MODELS, DEFAULT_CAVITATION
+from ..runtime.memory import check_table
 
 #: Columns a sweep keeps per speed (scalars, K, C and their dimensionless forms), for the memory estimate.
 _SWEEP_COLUMNS = 40

@@ -22,8 +22,8 @@ from typing import Any
 
 import numpy as np
 
-from .._json import infinite_keys
 from ..errors import HydrobearingError, InvalidParameterError
+from ..fileio.json import infinite_keys
 from ..names import COUNTS, DATASET_OUTPUTS, GROUPS, INPUTS, unit
 
 Evaluator = Callable[[dict, bool], tuple[dict, "dict[str, np.ndarray] | None"]]

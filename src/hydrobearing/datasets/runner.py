@@ -23,7 +23,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import DatasetError, HydrobearingError
-from ..parallel import open_executor
+from ..runtime.executor import open_executor
 from . import store
 from .design import design_inputs
 from .evaluate import (

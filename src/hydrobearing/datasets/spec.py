@@ -50,11 +50,11 @@ from pathlib import Path
 from typing import Any
 
 from .._checks import check_choice, check_int, check_keys, check_range
-from .._memory import check_table
-from ..config import in_file, read_toml
-from ..config import table as table_of
 from ..errors import HydrobearingError, InvalidParameterError
+from ..fileio.toml import in_file, read_toml
+from ..fileio.toml import table as table_of
 from ..names import GROUPS, INPUTS
+from ..runtime.memory import check_table
 
 #: Where each input lands in the base case: input name -> (table, key); every input of the table of names.
 INPUT_PATHS: dict[str, tuple[str, str]] = {name: q.path for name, q in INPUTS.items()}

@@ -33,8 +33,8 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .._checksum import sha256
 from ..errors import DatasetError
+from ..fileio.checksum import sha256
 from .evaluate import COUNT_COLUMNS, OUTPUT_COLUMNS
 
 METADATA_NAME = "metadata.json"

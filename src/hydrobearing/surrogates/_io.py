@@ -6,8 +6,8 @@ import json
 from pathlib import Path
 from typing import Any
 
-from .._checksum import sha256
 from ..errors import ArtifactError
+from ..fileio.checksum import sha256
 
 __all__ = ["check_checksum", "read_json", "sha256", "verify_manifest", "write_json", "write_manifest"]
 

@@ -7,8 +7,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from .. import _json
 from ..errors import InvalidParameterError
+from ..fileio import json as _json
 from ..names import INPUTS
 from .groups import QUERY_COLUMNS
 from .scaling import INPUTS as SURROGATE_INPUTS

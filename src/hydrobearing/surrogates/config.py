@@ -59,8 +59,8 @@ from pathlib import Path
 from typing import Any
 
 from .._checks import check_choice, check_int, check_keys, check_range
-from ..config import in_file, read_toml
 from ..errors import InvalidParameterError
+from ..fileio.toml import in_file, read_toml
 from .base import DEFAULT_INPUTS, DEFAULT_LOG_INPUTS, KINDS
 from .scaling import DEFAULT_OUTPUTS, INPUTS
 

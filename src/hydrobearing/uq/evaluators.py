@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InvalidParameterError
-from ..parallel import map_chunks
+from ..runtime.executor import map_chunks
 from .sampling import full_inputs, physical_inputs
 from .spec import COEFFICIENTS, OUTPUTS, UQSpec
 

@@ -59,11 +59,11 @@ from typing import Any
 import numpy as np
 
 from .._checks import check_choice, check_int, check_keys, check_positive, check_range
-from .._memory import check_table
-from ..config import in_file, read_toml
 from ..errors import InvalidParameterError
+from ..fileio.toml import in_file, read_toml
 from ..names import COEFFICIENTS as _COEFFICIENTS
 from ..names import INPUTS
+from ..runtime.memory import check_table
 from .viscosity import ViscosityLaw
 
 #: The uncertain inputs a study may vary, with the base-case key each overrides and its valid range.

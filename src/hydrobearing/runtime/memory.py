@@ -16,7 +16,7 @@ import math
 import os
 import re
 
-from .errors import InvalidParameterError
+from ..errors import InvalidParameterError
 
 ENV_VAR = "HYDROBEARING_MEMORY_LIMIT"
 #: Share of the physical memory one job may plan to use by default: the rest is the OS, other jobs, and

@@ -13,8 +13,8 @@ from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
-from ._checks import check_keys
-from .errors import InvalidParameterError
+from .._checks import check_keys
+from ..errors import InvalidParameterError
 
 if sys.version_info >= (3, 11):
     import tomllib
