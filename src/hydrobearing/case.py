@@ -305,8 +305,12 @@ class CaseResult:
         if self.equilibrium is not None and self.coefficients is None:
             # Not converged: only the iteration's own record, no coefficient or stability column.
             eq = self.equilibrium
-            row.update(iterations=eq.iterations, residual=eq.residual, pressure_solves=eq.pressure_solves,
-                       factorizations=eq.factorizations)
+            row.update(
+                iterations=eq.iterations,
+                residual=eq.residual,
+                pressure_solves=eq.pressure_solves,
+                factorizations=eq.factorizations,
+            )
         elif self.equilibrium is not None:
             eq, kc, case = self.equilibrium, self.coefficients, self.case
             k_bar, c_bar = kc.dimensionless(case.load, case.bearing.clearance, case.speed)
@@ -348,9 +352,7 @@ def _check_scales(bearing: Bearing, fluid: Fluid, grid: Grid, speed: float) -> N
     radius, clearance = bearing.stator_radius, bearing.clearance
     scales = {
         "pressure scale viscosity * speed * (stator_radius / clearance)^2": (
-            fluid.viscosity * speed * (radius / clearance) ** 2
-            if radius / clearance < _MAX_SCALE
-            else math.inf,
+            fluid.viscosity * speed * (radius / clearance) ** 2 if radius / clearance < _MAX_SCALE else math.inf,
             "Pa",
         ),
         "circumferential step stator_radius * 2 pi / n_theta": (radius * 2 * math.pi / grid.n_theta, "m"),

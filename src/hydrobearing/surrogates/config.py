@@ -58,6 +58,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .._checks import check_choice, check_int, check_keys, check_range
 from ..errors import InvalidParameterError
 from ..fileio.toml import in_file, read_toml
@@ -284,3 +286,22 @@ def load_config(path: str | os.PathLike) -> TrainingConfig:
     path = Path(path)
     with in_file(path):
         return config_from_dict(read_toml(path, "training config"))
+
+
+def split_indices(n: int, split: SplitConfig) -> dict[str, np.ndarray]:
+    """Seeded train / validation / test positions of ``n`` rows (validation and test first, then train)."""
+    order = np.random.default_rng(split.seed).permutation(n)
+    n_test = max(1, round(split.test * n))
+    n_val = max(1, round(split.validation * n))
+    if n - n_test - n_val < 2:
+        raise InvalidParameterError(
+            f"{n} usable rows leave fewer than 2 training rows after the validation and test splits"
+        )
+    test, val, train = order[:n_test], order[n_test : n_test + n_val], order[n_test + n_val :]
+    if split.train_size is not None:
+        if split.train_size > len(train):
+            raise InvalidParameterError(
+                f"split.train_size is {split.train_size} but only {len(train)} rows remain for training"
+            )
+        train = train[: split.train_size]
+    return {"train": np.sort(train), "validation": np.sort(val), "test": np.sort(test)}

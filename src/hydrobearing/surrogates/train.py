@@ -25,7 +25,7 @@ import pandas as pd
 from ..errors import DatasetError, InvalidParameterError
 from . import metrics, plots
 from .base import BearingSurrogate, clearance_from_metadata
-from .config import SplitConfig, TrainingConfig
+from .config import TrainingConfig, split_indices
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,25 +66,6 @@ class TrainingResult:
     def table(self) -> str:
         """The per-output table printed by ``hydrobearing train``."""
         return metrics.format_table({kind: run.scores for kind, run in self.runs.items()})
-
-
-def split_indices(n: int, split: SplitConfig) -> dict[str, np.ndarray]:
-    """Seeded train / validation / test positions of ``n`` rows (validation and test first, then train)."""
-    order = np.random.default_rng(split.seed).permutation(n)
-    n_test = max(1, round(split.test * n))
-    n_val = max(1, round(split.validation * n))
-    if n - n_test - n_val < 2:
-        raise InvalidParameterError(
-            f"{n} usable rows leave fewer than 2 training rows after the validation and test splits"
-        )
-    test, val, train = order[:n_test], order[n_test : n_test + n_val], order[n_test + n_val :]
-    if split.train_size is not None:
-        if split.train_size > len(train):
-            raise InvalidParameterError(
-                f"split.train_size is {split.train_size} but only {len(train)} rows remain for training"
-            )
-        train = train[: split.train_size]
-    return {"train": np.sort(train), "validation": np.sort(val), "test": np.sort(test)}
 
 
 def load_dataset(directory: str) -> pd.DataFrame:

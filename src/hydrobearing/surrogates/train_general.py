@@ -25,7 +25,7 @@ import pandas as pd
 
 from ..errors import DatasetError
 from . import groups, metrics, plots
-from .config import TrainingConfig
+from .config import TrainingConfig, split_indices
 from .ensemble import Z95, coverage
 from .general import GeneralSurrogate, base_of, query_from_rows
 
@@ -132,7 +132,6 @@ def train_general(
         ``errors`` (test, per point), ``curve`` (DataFrame: after each round), ``fit_seconds``,
         ``solve_seconds`` (adaptive solves).
     """
-    from .train import split_indices
 
     metadata = frame.attrs.get("metadata") or {}
     base = base_of(frame)
