@@ -23,6 +23,7 @@ _COMMAND_MODULES = (
     "hydrobearing.datasets.cli",
     "hydrobearing.surrogates.cli",
     "hydrobearing.uq.cli",
+    "hydrobearing.commands.rotor",
 )
 
 

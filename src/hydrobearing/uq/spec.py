@@ -44,6 +44,10 @@ thresholds whose probabilities are wanted, and optional Sobol and ROSS-export se
     enabled = true
     experiment = "uq"
 
+    [rotor]                     # optional: every sample's bearings in a ROSS rotor (see uq/rotor_spec.py)
+    file = "rotor.toml"
+    running_speed = 261.8
+
 Lognormal parameters are given by the mean and standard deviation of the variable itself (not of its
 logarithm), which is what a tolerance sheet states.
 """
@@ -65,6 +69,8 @@ from ..errors import InvalidParameterError
 from ..names import COEFFICIENTS as _COEFFICIENTS
 from ..names import INPUTS
 from .viscosity import ViscosityLaw
+from .rotor_spec import ROTOR_SET_INPUTS, RotorStudySpec, rotor_study_from_table
+
 
 #: The uncertain inputs a study may vary, with the base-case key each overrides and its valid range.
 PARAMETERS: dict[str, dict[str, Any]] = {
@@ -345,6 +351,7 @@ class UQSpec:
     tracking: TrackingSpec = field(default_factory=TrackingSpec)
     source: dict[str, Any] = field(default_factory=dict)
     viscosity_law: ViscosityLaw | None = None
+    rotor: RotorStudySpec | None = None  # [rotor]: rotor level (uq/rotor.py)
 
     def __post_init__(self) -> None:
         _check_text("name", self.name)
@@ -389,6 +396,19 @@ class UQSpec:
             raise InvalidParameterError(
                 f"export.n_samples must be <= n_samples = {self.n_samples}; got {self.export.n_samples}"
             )
+        # --- [rotor] (uq/rotor.py) ---
+        if self.rotor is not None:
+            set_by_rotor = [n for n in names if n in ROTOR_SET_INPUTS]
+            if set_by_rotor:
+                raise InvalidParameterError(
+                    f"parameters {', '.join(set_by_rotor)} cannot be uncertain in a [rotor] study: the rotor "
+                    "sets the speed (its analysis speeds) and the load (its weight share or the case's)"
+                )
+            if self.rotor.n_samples is not None and self.rotor.n_samples > self.n_samples:
+                raise InvalidParameterError(
+                    f"rotor.n_samples must be <= n_samples = {self.n_samples}; got {self.rotor.n_samples}"
+                )
+        # --- end [rotor] ---
         object.__setattr__(self, "parameters", tuple(self.parameters))
 
     @property
@@ -422,6 +442,7 @@ _TOP_KEYS = (
     "export",
     "tracking",
     "viscosity_law",
+    "rotor",
 )
 
 
@@ -508,6 +529,7 @@ def spec_from_dict(data: Mapping[str, Any], base_dir: str | Path | None = None) 
         check_keys("[viscosity_law]", law, ("kind", "a", "b", "c"))
         viscosity_law = ViscosityLaw(**dict(law))
 
+    rotor = rotor_study_from_table(data["rotor"], base_dir) if "rotor" in data else None  # [rotor]
     outputs = data.get("outputs")
     kwargs = {
         k: data[k] for k in ("n_samples", "sampling", "seed", "rotor_mass_per_bearing", "confidence") if k in data
@@ -525,6 +547,7 @@ def spec_from_dict(data: Mapping[str, Any], base_dir: str | Path | None = None) 
         tracking=tracking,
         source=dict(data),
         viscosity_law=viscosity_law,
+        rotor=rotor,
         **kwargs,
     )
 

@@ -57,6 +57,7 @@ class UQResult:
     run_id: str | None = None
     report_dir: Path | None = None
     timings: Mapping[str, float] = field(default_factory=dict)
+    rotor: Any = None  # RotorStudyResult of the [rotor] table (uq/rotor.py)
 
     @property
     def valid(self) -> np.ndarray:
@@ -235,6 +236,17 @@ def run_uq(
         export = ross_export(evaluator, samples.iloc[: spec.export.n_samples], spec.export.speeds)
         timings["export"] = time.perf_counter() - t
 
+    # --- [rotor]: the sampled bearings in the rotor, through ROSS (uq/rotor.py) ---
+    rotor = None
+    if spec.rotor is not None:
+        from .rotor import run_rotor_study
+
+        t = time.perf_counter()
+        rotor = run_rotor_study(spec, evaluator, samples)
+        timings["rotor"] = time.perf_counter() - t
+        notes.extend(rotor.notes)
+    # --- end [rotor] ---
+
     result = UQResult(
         spec=spec,
         samples=samples,
@@ -246,6 +258,7 @@ def run_uq(
         notes=tuple(notes),
         wall_time=time.perf_counter() - t_start,
         timings=timings,
+        rotor=rotor,
     )
     if outdir is not None or track:
         folder = Path(outdir) if outdir is not None else Path(tempfile.mkdtemp(prefix="hydrobearing-uq-"))
@@ -431,6 +444,11 @@ def write_report(result: UQResult, outdir: str | Path) -> dict[str, Path]:
         + (", sobol.png" if result.sobol else ""),
         "",
     ]
+    if result.rotor is not None:  # [rotor] (uq/rotor.py)
+        from .rotor import rotor_markdown, write_rotor_report
+
+        paths.update(write_rotor_report(result.rotor, out))
+        lines += rotor_markdown(result.rotor, markdown_table)
     paths["report"] = out / "report.md"
     paths["report"].write_text("\n".join(lines))
     return paths
@@ -475,6 +493,8 @@ def log_study(result: UQResult, report_dir: Path, tracking_uri: str | None = Non
         for p in result.probabilities:
             metrics[f"P.{p.name}"] = p.probability
             metrics[f"P.{p.name}.ci_high"] = p.ci[1]
+        if result.rotor is not None:  # [rotor] (uq/rotor.py)
+            metrics.update(result.rotor.metrics())
         tracking.log_metrics(metrics)
         tracking.log_artifacts([f for f in report_dir.iterdir() if f.suffix != ".parquet"], artifact_path="report")
         return run.info.run_id

@@ -1,0 +1,162 @@
+"""Modal analysis per speed through ROSS, and what a stability study reads from it.
+
+:func:`campbell` runs ``ross.Rotor.run_modal`` (dense eigen solve, all eigenvalues) at each analysis speed
+and keeps the ``modes`` lowest damped *lateral* modes (ROSS 2.x elements carry axial and torsional degrees
+of freedom too). :func:`critical_speeds` finds where a forward mode's damped natural frequency crosses the
+1× line; :func:`stability_threshold` where the smallest log decrement changes sign. Both interpolate
+linearly between analysis speeds, so their resolution is the speed grid's.
+
+ROSS evaluates each bearing's K and C at the rotor speed (the film has no inertia, so the coefficients do
+not depend on the whirl frequency); the speeds asked here must lie within the speeds at which the
+coefficients were computed (:func:`check_within`): ROSS's spline would extrapolate them silently.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .._checks import readonly
+from ..errors import InvalidParameterError
+
+WHIRL_NAMES = {"Forward": "forward", "Backward": "backward", "Mixed": "mixed"}
+#: ROSS mode types kept (its 6-dof elements also give axial and torsional modes).
+LATERAL = "Lateral"
+#: Eigenvalues asked of ROSS per mode kept: twice the modes leaves room for the axial and torsional modes
+#: that interleave with the lateral ones; if too few lateral modes come back, all are asked for.
+_OVERSAMPLE = 3
+
+
+def check_within(speeds: Sequence[float], available: Sequence[float], what: str = "analysis speed") -> None:
+    """Refuse a speed outside [min, max] of the speeds at which the bearing coefficients exist (rad/s)."""
+    lo, hi = float(np.min(available)), float(np.max(available))
+    bad = [float(s) for s in np.atleast_1d(speeds) if not lo <= float(s) <= hi]
+    if bad:
+        raise InvalidParameterError(
+            f"{what} must be in [{lo:g}, {hi:g}] rad/s, the speeds at which the bearing coefficients exist "
+            f"(ROSS would extrapolate them); got {bad[0]:g}"
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class ModeSet:
+    """The kept modes at one speed: damped frequency wd (rad/s), undamped wn (rad/s), log decrement,
+    whirl ("forward" | "backward" | "mixed"), and per mode the normalized major-axis amplitude of the orbit
+    at each node (shape (modes, n_nodes), max 1)."""
+
+    speed: float
+    damped: np.ndarray
+    undamped: np.ndarray
+    log_decrement: np.ndarray
+    whirl: tuple[str, ...]
+    amplitude: np.ndarray
+
+
+def modes_at(rotor: Any, speed: float, modes: int) -> ModeSet:
+    """The ``modes`` lowest damped lateral modes of the ROSS ``rotor`` at ``speed`` (rad/s)."""
+    asked = 2 * _OVERSAMPLE * modes
+    while True:
+        modal = rotor.run_modal(speed, num_modes=asked, sparse=False)
+        lateral = [i for i, s in enumerate(modal.shapes) if s.mode_type == LATERAL and modal.wd[i] > 0]
+        if len(lateral) >= modes or asked >= 2 * rotor.ndof:
+            break
+        asked = 2 * rotor.ndof
+    keep = lateral[:modes]
+    if len(keep) < modes:
+        raise InvalidParameterError(
+            f"analysis.modes must be at most {len(keep)} for this rotor (its underdamped lateral modes at "
+            f"{speed:g} rad/s); got {modes}"
+        )
+    amplitude = []
+    for i in keep:
+        major = np.array([orbit.major_axis for orbit in modal.shapes[i].orbits], float)
+        amplitude.append(major / major.max() if major.max() > 0 else major)
+    return ModeSet(
+        speed=float(speed),
+        damped=readonly(modal.wd[keep]),
+        undamped=readonly(modal.wn[keep]),
+        log_decrement=readonly(modal.log_dec[keep]),
+        whirl=tuple(WHIRL_NAMES.get(modal.shapes[i].whirl, str(modal.shapes[i].whirl).lower()) for i in keep),
+        amplitude=readonly(amplitude),
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class Campbell:
+    """Damped natural frequencies (rad/s), log decrements and whirl per speed, shapes (n_speeds, modes)."""
+
+    speeds: np.ndarray
+    damped: np.ndarray
+    log_decrement: np.ndarray
+    whirl: tuple[tuple[str, ...], ...]
+    eigen_solves: int
+
+    @property
+    def min_log_decrement(self) -> np.ndarray:
+        """Smallest log decrement of the kept modes at each speed, (n_speeds,)."""
+        return self.log_decrement.min(axis=1)
+
+
+def campbell(rotor: Any, speeds: Sequence[float], modes: int) -> Campbell:
+    """Run :func:`modes_at` at every speed (rad/s)."""
+    sets = [modes_at(rotor, s, modes) for s in speeds]
+    return Campbell(
+        speeds=readonly(speeds),
+        damped=readonly([m.damped for m in sets]),
+        log_decrement=readonly([m.log_decrement for m in sets]),
+        whirl=tuple(m.whirl for m in sets),
+        eigen_solves=len(sets),
+    )
+
+
+def critical_speeds(table: Campbell) -> list[dict[str, Any]]:
+    """Where a forward mode crosses the 1× line: wd_j(Ω) = Ω, linear between analysis speeds.
+
+    Modes are followed by their rank (j-th lowest damped frequency). A crossing counts when the mode is
+    forward at either end of the interval. Returns, sorted by speed, ``{"speed": rad/s, "mode": j,
+    "log_decrement": at the crossing}``.
+    """
+    s, wd, ld = table.speeds, table.damped, table.log_decrement
+    found = []
+    for j in range(wd.shape[1]):
+        f = wd[:, j] - s
+        for i in range(len(s) - 1):
+            if f[i] == 0.0 or f[i] * f[i + 1] < 0.0:
+                forward = table.whirl[i][j] == "forward" or table.whirl[i + 1][j] == "forward"
+                if not forward:
+                    continue
+                t = f[i] / (f[i] - f[i + 1])
+                found.append(
+                    {
+                        "speed": float(s[i] + t * (s[i + 1] - s[i])),
+                        "mode": j,
+                        "log_decrement": float(ld[i, j] + t * (ld[i + 1, j] - ld[i, j])),
+                    }
+                )
+    return sorted(found, key=lambda c: c["speed"])
+
+
+def stability_threshold(table: Campbell) -> tuple[float | None, str]:
+    """The lowest speed at which the smallest log decrement turns negative (rad/s), and a one-line verdict.
+
+    None with "stable over ..." when every kept mode is damped at every speed, and None with "unstable at
+    the lowest analysis speed ..." when the threshold lies below the speed range.
+    """
+    s, d = table.speeds, table.min_log_decrement
+    if d[0] < 0.0:
+        return None, f"unstable at the lowest analysis speed {s[0]:g} rad/s: the threshold lies below the range"
+    for i in range(len(s) - 1):
+        if d[i + 1] < 0.0:
+            t = d[i] / (d[i] - d[i + 1])
+            speed = float(s[i] + t * (s[i + 1] - s[i]))
+            return speed, f"threshold at {speed:.6g} rad/s ({speed * 30.0 / math.pi:.6g} rpm)"
+    return None, f"stable over {s[0]:g}…{s[-1]:g} rad/s (every kept mode has a positive log decrement)"
+
+
+def separation_margins(criticals: Sequence[float], running_speed: float) -> list[float]:
+    """|Ω_c − Ω_run| / Ω_run for each critical speed (API 684 compares it with a required margin)."""
+    return [abs(c - running_speed) / running_speed for c in criticals]
