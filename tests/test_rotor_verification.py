@@ -67,30 +67,33 @@ def _timoshenko(n: int, length: float, diameter: float) -> float:
     return math.sqrt((c2 - math.sqrt(c2**2 - 4 * c4 * c0)) / (2 * c4))
 
 
-#: 40 Timoshenko elements: the FE frequencies of the first three modes converge from above, within 2e-4.
-BEAM_FE_TOL = 5e-4
+#: The Timoshenko elements converge at second order or faster (error ratio 4.1–6.5 from 12 to 24 elements,
+#: measured): require at least 3.5 ...
+MIN_ERROR_RATIO = 3.5
+#: ... and the Richardson extrapolation (4 f_24 − f_12) / 3 within 2e-4 of the closed form (measured ≤ 1e-4:
+#: the higher-order remainder).
+RICHARDSON_TOL = 2e-4
+SHAFTS = {"slender": (1.0, 0.025), "stocky": (0.5, 0.1)}  # L, d in m: L/d = 40 and 5
 
 
-def test_slender_shaft_matches_euler_bernoulli():
-    length, diameter = 1.0, 0.025  # L/d = 40: shear and rotary inertia below 0.1 % on mode 1
-    spec = rotor_from_dict(_uniform(length, diameter, 40))
-    found = _pinned_frequencies(spec)
-    for n in (1, 2, 3):
-        eb, ti = _euler_bernoulli(n, length, diameter), _timoshenko(n, length, diameter)
-        assert abs(found[n - 1] - ti) / ti < BEAM_FE_TOL
-        # Euler–Bernoulli is the slender limit: above Timoshenko by O((nπ r_g / L)²).
-        correction = (n * math.pi * diameter / 4 / length) ** 2
-        assert 0 < (eb - found[n - 1]) / eb < 2 * correction + BEAM_FE_TOL
-
-
-def test_stocky_shaft_matches_timoshenko_not_euler_bernoulli():
-    length, diameter = 0.5, 0.1  # L/d = 5: Timoshenko's correction is several percent from mode 2 on
-    spec = rotor_from_dict(_uniform(length, diameter, 40))
-    found = _pinned_frequencies(spec)
+@pytest.mark.parametrize("shaft", list(SHAFTS))
+def test_uniform_shaft_converges_to_timoshenko(shaft):
+    length, diameter = SHAFTS[shaft]
+    coarse, fine = (_pinned_frequencies(rotor_from_dict(_uniform(length, diameter, n))) for n in (12, 24))
     for n in (1, 2, 3):
         ti, eb = _timoshenko(n, length, diameter), _euler_bernoulli(n, length, diameter)
-        assert abs(found[n - 1] - ti) / ti < BEAM_FE_TOL
-    assert (eb - found[2]) / eb > 0.1  # mode 3: Euler–Bernoulli is more than 10 % high here
+        e_coarse, e_fine = (coarse[n - 1] - ti) / ti, (fine[n - 1] - ti) / ti
+        assert e_coarse > e_fine > 0  # FE frequencies converge from above
+        assert e_coarse / e_fine > MIN_ERROR_RATIO
+        assert abs((4 * fine[n - 1] - coarse[n - 1]) / 3 - ti) / ti < RICHARDSON_TOL
+        # Euler–Bernoulli (no shear, no rotary inertia) is above Timoshenko by O((nπ r_g / L)²), r_g = d / 4.
+        correction = (n * math.pi * diameter / 4 / length) ** 2
+        assert correction / 3 < (eb - fine[n - 1]) / eb < 3 * correction
+    eb1, eb3 = _euler_bernoulli(1, length, diameter), _euler_bernoulli(3, length, diameter)
+    if shaft == "slender":
+        assert (eb1 - fine[0]) / eb1 < 1e-3  # Euler–Bernoulli is good to 0.1 % on mode 1 at L/d = 40
+    else:
+        assert (eb3 - fine[2]) / eb3 > 0.2  # ... and 25 % high on mode 3 at L/d = 5
 
 
 def test_weight_share_is_the_lever_rule():
@@ -125,7 +128,7 @@ JEFFCOTT_CASE = {
     "grid": {"n_theta": 48, "n_z": 8},  # coarse: both methods see the same coefficients
 }
 MASS_PER_BEARING = 6.0  # kg: the disk is 2 m
-SPEEDS = [float(s) for s in np.linspace(350.0, 650.0, 13)]
+SPEEDS = [float(s) for s in np.linspace(650.0, 1050.0, 17)]  # Lund: onset near 860 rad/s
 
 
 def _jeffcott(tmp_path: Path, youngs_modulus: float, density: float, diameter: float) -> dict:
@@ -144,7 +147,7 @@ def _jeffcott(tmp_path: Path, youngs_modulus: float, density: float, diameter: f
         # Small disk inertias keep the conical modes far above the cylindrical one (Lund's is the latter).
         "disks": [{"node": 2, "mass": 2 * MASS_PER_BEARING, "polar_inertia": 1e-4, "diametral_inertia": 1e-4}],
         "bearings": [{"node": 0, "case": str(case)}, {"node": 4, "case": str(case)}],
-        "analysis": {"speeds": SPEEDS, "modes": 2},
+        "analysis": {"speeds": SPEEDS, "modes": 4},
     }
 
 
@@ -168,6 +171,7 @@ def test_rigid_jeffcott_threshold_matches_lund(tmp_path, lund_threshold):
     np.testing.assert_allclose(shares, MASS_PER_BEARING * GRAVITY, rtol=1e-4)
     assert lund_threshold is not None
     found = result.verdict.threshold
+    print(f"Lund threshold {lund_threshold:.3f} rad/s, ROSS {found:.3f} rad/s")
     assert found is not None
     assert abs(found - lund_threshold) / lund_threshold < THRESHOLD_TOL
 
@@ -176,5 +180,9 @@ def test_flexible_shaft_lowers_the_threshold(tmp_path, lund_threshold):
     """A steel shaft of 30 mm (k ≈ 48 EI / L³ ≈ 6e6 N/m, the order of the film's K) in series with the film
     softens the support the disk sees and lowers the whirl frequency at onset: the threshold drops."""
     spec = rotor_from_dict(_jeffcott(tmp_path, 2.05e11, 1.0, 0.03))
-    found = analyze_rotor(spec).verdict.threshold
-    assert found is None or found < 0.9 * lund_threshold
+    verdict = analyze_rotor(spec).verdict
+    print(f"rigid-rotor (Lund) threshold {lund_threshold:.2f} rad/s; flexible shaft: {verdict.stability}")
+    if verdict.threshold is None:
+        assert verdict.stability.startswith("unstable at the lowest analysis speed")
+    else:
+        assert verdict.threshold < 0.9 * lund_threshold

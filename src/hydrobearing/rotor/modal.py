@@ -26,6 +26,12 @@ from ..errors import InvalidParameterError
 WHIRL_NAMES = {"Forward": "forward", "Backward": "backward", "Mixed": "mixed"}
 #: ROSS mode types kept (its 6-dof elements also give axial and torsional modes).
 LATERAL = "Lateral"
+#: Share of an eigenvector's norm in the lateral dofs (x, y, α, β) for a mode to count as lateral. ROSS's own
+#: classification lets through the axial and torsional rigid-body modes of a rotor without axial or torsional
+#: support: with stiff elements they come out of the dense solve at a few rad/s instead of 0, with log
+#: decrements of ±1e-7 that would fake a stability threshold (seen on a near-rigid Jeffcott rotor). Lateral,
+#: axial and torsional motions are uncoupled in the linear model, so a real mode has a share of 1 or 0.
+MIN_LATERAL_SHARE = 0.9
 #: Eigenvalues asked of ROSS per mode kept: twice the modes leaves room for the axial and torsional modes
 #: that interleave with the lateral ones; if too few lateral modes come back, all are asked for.
 _OVERSAMPLE = 3
@@ -56,12 +62,28 @@ class ModeSet:
     amplitude: np.ndarray
 
 
+def _lateral_share(vector: np.ndarray, number_dof: int) -> float:
+    """‖(x, y, α, β)‖ / ‖vector‖ over every node (dofs x, y, z, α, β, θ per node in ROSS 2.x)."""
+    if number_dof != 6:
+        return 1.0
+    v = np.abs(np.asarray(vector))
+    total = np.linalg.norm(v)
+    lateral = np.linalg.norm(np.concatenate([v[k::6] for k in (0, 1, 3, 4)]))
+    return float(lateral / total) if total > 0 else 0.0
+
+
 def modes_at(rotor: Any, speed: float, modes: int) -> ModeSet:
     """The ``modes`` lowest damped lateral modes of the ROSS ``rotor`` at ``speed`` (rad/s)."""
     asked = 2 * _OVERSAMPLE * modes
     while True:
         modal = rotor.run_modal(speed, num_modes=asked, sparse=False)
-        lateral = [i for i, s in enumerate(modal.shapes) if s.mode_type == LATERAL and modal.wd[i] > 0]
+        lateral = [
+            i
+            for i, s in enumerate(modal.shapes)
+            if s.mode_type == LATERAL
+            and modal.wd[i] > 0
+            and _lateral_share(modal.evectors[: rotor.ndof, i], rotor.number_dof) > MIN_LATERAL_SHARE
+        ]
         if len(lateral) >= modes or asked >= 2 * rotor.ndof:
             break
         asked = 2 * rotor.ndof

@@ -10,7 +10,12 @@ they are, and its x, y are this project's x (horizontal) and y (up).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import contextlib
+import ctypes
+import os
+import sys
+import warnings
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 from ..errors import HydrobearingError
@@ -25,10 +30,39 @@ class RossMissingError(HydrobearingError, ImportError):
     """ross-rotordynamics (the ``rotor`` extra) is not installed."""
 
 
-def import_ross() -> Any:
-    """``import ross`` with an install hint when the optional extra is missing."""
+@contextlib.contextmanager
+def _stdout_to_stderr() -> Iterator[None]:
+    """Send file descriptor 1 to 2 for the block, C-level writes included.
+
+    Importing ROSS imports ccp, whose REFPROP probe (CoolProp's C++ loader) prints a dozen lines on the
+    process's stdout when the proprietary REFPROP library is absent: that would corrupt ``--json`` output.
+    """
+    sys.stdout.flush()
     try:
-        import ross
+        saved = os.dup(1)
+    except OSError:  # pragma: no cover - no stdout at all
+        yield
+        return
+    libc = ctypes.CDLL(None)
+    try:
+        os.dup2(2, 1)
+        yield
+    finally:
+        libc.fflush(None)  # C stdio buffers go to stderr too, before fd 1 is restored
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def import_ross() -> Any:
+    """``import ross`` with an install hint when the optional extra is missing; its import noise goes to
+    stderr (see :func:`_stdout_to_stderr`) and ccp's REFPROP warning is silenced."""
+    if "ross" in sys.modules:
+        return sys.modules["ross"]
+    try:
+        with _stdout_to_stderr(), warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=".*REFPROP", category=UserWarning)
+            import ross
     except ImportError as exc:  # pragma: no cover - depends on the optional extra
         raise RossMissingError("the rotor layer needs ross-rotordynamics: pip install 'hydrobearing[rotor]'") from exc
     return ross

@@ -35,8 +35,8 @@ def weight_share(spec: RotorSpec) -> np.ndarray:
     import_ross()
     dummy = fixed_coefficients(np.eye(2), np.zeros((2, 2)), np.asarray(spec.analysis.speeds[:2]))
     rotor = build_rotor(spec, [dummy] * len(spec.bearings))
-    static = rotor.run_static()
-    # ROSS reports the force the support exerts on the shaft along y (upward positive under gravity −y).
-    forces = static.bearing_forces_nodal
+    rotor.run_static()
+    # ROSS 2.3 stores the support forces on the rotor (not on the results): along y, upward positive.
+    forces = rotor.bearing_forces_nodal
     shares = [float(np.ravel(forces[f"node_{b.node}"])[0]) * GRAVITY / ROSS_GRAVITY for b in spec.bearings]
     return readonly(shares)

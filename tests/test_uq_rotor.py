@@ -1,0 +1,196 @@
+"""Stochastic rotor studies ([rotor] in a UQ spec) against a closed form, the spec checks, MLflow, ST_Rotor.
+
+The stand-in surrogate is an isotropic bearing with speed-proportional cross-coupling: kxx = kyy = k,
+kxy = −kyx = β Ω, cxx = cyy = c, with β = β0 (1 + preload). Under a rigid, near-massless shaft with a
+central disk of mass 2 m the cylindrical modes solve m s² + c s + k ∓ i β Ω = 0 exactly (s = iν: forward
+whirl ν = √(k/m), onset at β Ω = c √(k/m)), so every sample's log decrement and threshold have closed forms.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+pytest.importorskip("ross", reason="ross-rotordynamics (the 'rotor' extra) is not installed")
+
+from hydrobearing.errors import InvalidParameterError  # noqa: E402
+from hydrobearing.uq import run_uq, spec_from_dict  # noqa: E402
+
+K, C, BETA0, MASS = 1e6, 2000.0, 1600.0, 6.0  # N/m, N·s/m, N·s/m per (rad/s)·… , kg per bearing
+OMEGA_N = math.sqrt(K / MASS)
+
+
+class CrossCoupledBearing:
+    """Surrogate contract (input_names, output_names, bounds, predict) with closed-form coefficients."""
+
+    input_names = ("speed", "load", "preload", "wear_depth")
+    output_names = ("eccentricity_ratio", "kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
+    bounds = {"speed": (10.0, 1000.0), "load": (1.0, 1000.0), "preload": (0.0, 0.9), "wear_depth": (0.0, 1e-4)}
+
+    def predict(self, inputs: pd.DataFrame) -> pd.DataFrame:
+        speed = inputs["speed"].to_numpy(float)
+        q = BETA0 * (1.0 + inputs["preload"].to_numpy(float)) * speed
+        n = len(inputs)
+        out = {"eccentricity_ratio": np.full(n, 0.3), "kxx": np.full(n, K), "kxy": q, "kyx": -q, "kyy": np.full(n, K)}
+        out.update({"cxx": np.full(n, C), "cxy": np.zeros(n), "cyx": np.zeros(n), "cyy": np.full(n, C)})
+        low = np.array([self.bounds[k][0] for k in self.input_names])
+        high = np.array([self.bounds[k][1] for k in self.input_names])
+        x = inputs[list(self.input_names)].to_numpy(float)
+        out["outside_training_box"] = ~np.all((x >= low) & (x <= high), axis=1)
+        return pd.DataFrame(out, index=inputs.index)
+
+
+def _rotor_files(tmp_path, speeds="100:600:21"):
+    (tmp_path / "bearing.toml").write_text(
+        "[bearing]\ngeometry = 'elliptical'\nstator_radius = 0.015\nclearance = 9e-5\nlength = 0.02\n"
+        "preload = 0.3\n[fluid]\nviscosity = 0.05\n"
+    )
+    el = "{ length = 0.1, outer_diameter = 0.06 }"
+    (tmp_path / "rotor.toml").write_text(
+        "[shaft]\nmaterial = { density = 1.0, youngs_modulus = 2e16, poisson_ratio = 0.29 }\n"
+        f"elements = [{', '.join([el] * 4)}]\n"
+        f"[[disks]]\nnode = 2\nmass = {2 * MASS}\npolar_inertia = 1e-4\ndiametral_inertia = 1e-4\n"
+        "[[bearings]]\nnode = 0\ncase = 'bearing.toml'\n[[bearings]]\nnode = 4\ncase = 'bearing.toml'\n"
+        f"[analysis]\nspeeds = '{speeds}'\nmodes = 2\n"
+    )
+    return tmp_path / "rotor.toml"
+
+
+def _spec(tmp_path, **over):
+    _rotor_files(tmp_path)
+    data = {
+        "name": "rotor-uq",
+        "case": {
+            "bearing": {"geometry": "elliptical", "stator_radius": 0.015, "clearance": 9e-5, "length": 0.02},
+            "fluid": {"viscosity": 0.05},
+            "operation": {"speed": 300.0, "load": 60.0},
+        },
+        "n_samples": 32,
+        "seed": 3,
+        "parameters": {
+            "preload": {"distribution": "uniform", "lower": 0.1, "upper": 0.5},
+            "wear_depth": {"distribution": "uniform", "lower": 0.0, "upper": 1e-5},
+        },
+        "evaluator": {"kind": "surrogate", "model": "in-memory"},
+        "tracking": {"enabled": False},
+        "rotor": {"file": "rotor.toml", "running_speed": 300.0},
+    }
+    data.update(over)
+    return spec_from_dict(data, base_dir=tmp_path)
+
+
+def _exact_log_decrements(preload: float, speed: float) -> np.ndarray:
+    q = BETA0 * (1.0 + preload) * speed
+    out = []
+    for sign in (1.0, -1.0):
+        s = np.roots([MASS, C, K - sign * 1j * q])
+        s = s[np.argmax(s.imag)]  # the root with positive frequency
+        zeta = -s.real / abs(s)
+        out.append(2 * math.pi * zeta / math.sqrt(1 - zeta**2))
+    return np.array(out)
+
+
+#: The shaft (0.3 g, stiffness 1e5 times the bearings') and the disk's 1e-4 kg·m² inertias perturb the
+#: cylindrical modes by ~1e-5 relative; the threshold also carries the linear interpolation of the log
+#: decrement between analysis speeds 25 rad/s apart (it is linear in Ω to 0.2 % near onset).
+LOGDEC_TOL = 1e-3
+THRESHOLD_TOL = 5e-3
+
+
+def test_per_sample_results_match_closed_form(tmp_path):
+    spec = _spec(tmp_path)
+    result = run_uq(spec, predictor=CrossCoupledBearing())
+    rotor = result.rotor
+    per = rotor.per_sample
+    assert len(per) == 32 and not per["failed"].any()
+    preload = result.samples["preload"].to_numpy()
+    for j in range(len(per)):
+        exact = _exact_log_decrements(preload[j], 300.0).min()
+        assert abs(per["min_log_decrement"].iloc[j] - exact) < LOGDEC_TOL * max(1.0, abs(exact))
+        onset = C * OMEGA_N / (BETA0 * (1.0 + preload[j]))
+        assert abs(per["threshold_speed"].iloc[j] - onset) / onset < THRESHOLD_TOL
+    # P(min log dec < 0 at 300 rad/s) = P(onset < 300) = P(preload > c ω_n / (300 β0) − 1).
+    p_exact = np.mean(C * OMEGA_N / (BETA0 * (1.0 + preload)) < 300.0)
+    probs = {p.name: p for p in rotor.probabilities}
+    assert probs["min_log_decrement_negative"].probability == pytest.approx(p_exact, abs=1.5 / 32)
+    assert probs["min_log_decrement_negative"].ci[0] <= probs["min_log_decrement_negative"].probability
+    # The forward mode sits near ω_n = 408 rad/s: the only critical speed, 300 ± 15 % excludes it.
+    crit = per["critical_speed_1"].dropna().to_numpy()
+    assert crit.size and np.all(np.abs(crit - OMEGA_N) / OMEGA_N < 0.05)
+    assert probs["critical_within_api684_margin"].probability == 0.0
+    stats = {s.name: s for s in rotor.statistics}
+    assert stats["threshold_speed"].mean == pytest.approx(np.nanmean(per["threshold_speed"]), rel=1e-12)
+    assert set(rotor.timings) == {"bearings", "ross", "total"}
+
+
+def test_report_and_tracking(tmp_path, monkeypatch):
+    pytest.importorskip("mlflow")
+    from hydrobearing import tracking
+
+    monkeypatch.chdir(tmp_path)
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    spec = _spec(tmp_path, n_samples=8, tracking={"enabled": True, "experiment": "rotor-uq-test"})
+    result = run_uq(spec, predictor=CrossCoupledBearing(), tracking_uri=uri, outdir=tmp_path / "report")
+    run = tracking.get_run(result.run_id, tracking_uri=uri)
+    assert "rotor.P.min_log_decrement_negative" in run.data.metrics
+    assert "rotor.threshold_speed.mean" in run.data.metrics
+    arts = set(tracking.list_artifacts(result.run_id, "report", tracking_uri=uri))
+    assert {"report/rotor_campbell.png", "report/rotor_statistics.csv", "report/rotor_summary.json"} <= arts
+    assert "## Rotor level" in (tmp_path / "report" / "report.md").read_text()
+
+
+def test_rotor_spec_checks(tmp_path):
+    with pytest.raises(InvalidParameterError, match=r"parameters speed cannot be uncertain in a \[rotor\] study"):
+        _spec(tmp_path, parameters={"speed": {"distribution": "uniform", "lower": 200.0, "upper": 300.0}})
+    with pytest.raises(InvalidParameterError, match=r"rotor\.running_speed must be in \[100, 600\] rad/s; got 700"):
+        _spec(tmp_path, rotor={"file": "rotor.toml", "running_speed": 700.0})
+    with pytest.raises(InvalidParameterError, match=r"rotor\.file must be an existing rotor file"):
+        _spec(tmp_path, rotor={"file": "nope.toml", "running_speed": 300.0})
+    with pytest.raises(InvalidParameterError, match=r"unknown key\(s\) in \[rotor\]: speed"):
+        _spec(tmp_path, rotor={"file": "rotor.toml", "running_speed": 300.0, "speed": 1})
+    with pytest.raises(InvalidParameterError, match=r"rotor\.evaluator must be one of 'surrogate', 'solver'"):
+        _spec(tmp_path, rotor={"file": "rotor.toml", "running_speed": 300.0, "evaluator": "ross"})
+    with pytest.raises(InvalidParameterError, match=r"rotor\.n_samples must be <= n_samples = 32"):
+        _spec(tmp_path, rotor={"file": "rotor.toml", "running_speed": 300.0, "n_samples": 64})
+
+
+def test_outside_training_box_refused(tmp_path):
+    # Analysis speeds up to 1200 rad/s leave the stand-in's box (speed <= 1000).
+    spec = _spec(tmp_path)
+    _rotor_files(tmp_path, speeds="100:1200:12")
+    spec = _spec(tmp_path, rotor={"file": str(_rotor_files(tmp_path, "100:1200:12")), "running_speed": 300.0})
+    with pytest.raises(InvalidParameterError, match=r"outside the surrogate's training box"):
+        run_uq(spec, predictor=CrossCoupledBearing())
+
+
+def test_st_bearing_element_builds_an_st_rotor():
+    """The ROSS export of sampled coefficients: ST_BearingElement → ross.stochastic.ST_Rotor."""
+    import ross
+    import ross.stochastic as srs
+
+    from hydrobearing.uq import SurrogateEvaluator, ross_export, sample_inputs, st_bearing_element
+
+    spec = spec_from_dict(
+        {
+            "case": {"bearing": {"stator_radius": 0.015, "clearance": 9e-5, "length": 0.02}, "fluid": {"viscosity": 0.05},
+                     "operation": {"speed": 300.0, "load": 60.0}},
+            "n_samples": 8,
+            "parameters": {"preload": {"distribution": "uniform", "lower": 0.1, "upper": 0.5}},
+            "evaluator": {"kind": "surrogate", "model": "in-memory"},
+            "tracking": {"enabled": False},
+        }
+    )
+    speeds = np.array([100.0, 200.0, 300.0, 400.0])
+    export = ross_export(SurrogateEvaluator(CrossCoupledBearing(), spec), sample_inputs(spec).iloc[:4], speeds)
+    steel = ross.Material(name="st_steel", rho=7850.0, E=2.05e11, Poisson=0.29)
+    shaft = [ross.ShaftElement(L=0.1, idl=0.0, odl=0.06, material=steel) for _ in range(4)]
+    disk = [ross.DiskElement(n=2, m=2 * MASS, Id=1e-4, Ip=1e-4)]
+    bearings = [st_bearing_element(export, n=0), st_bearing_element(export, n=4)]
+    rotors = srs.ST_Rotor(shaft, disk, bearings)
+    built = list(iter(rotors))
+    assert len(built) == 4
+    k = np.asarray(built[2].bearing_elements[0].K(speeds[1]))
+    assert k[0, 1] == pytest.approx(export.coefficients["kxy"][1, 2], rel=1e-9)
