@@ -12,9 +12,9 @@ import pytest
 
 pytest.importorskip("ross", reason="ross-rotordynamics (the 'rotor' extra) is not installed")
 
-from hydrobearing.commands.cli import main  # noqa: E402
-from hydrobearing.dynamics.stability import GRAVITY  # noqa: E402
-from hydrobearing.rotor import load_rotor, rotor_mass, weight_share  # noqa: E402
+from hydrobearing.commands.cli import main
+from hydrobearing.dynamics.stability import GRAVITY
+from hydrobearing.rotor import load_rotor, rotor_mass, weight_share
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "src" / "hydrobearing" / "examples"
 
@@ -63,8 +63,15 @@ def test_json_has_the_issue_keys(rotor_file, capsys):
     assert main(["rotor", str(rotor_file), "--json"]) == 0
     out = capsys.readouterr().out
     d = json.loads(out, parse_constant=lambda c: pytest.fail(f"non-strict JSON constant {c}"))
-    for key in ("speeds", "natural_frequencies", "log_decrements", "whirl", "critical_speeds",
-                "stability_threshold_speed", "bearings"):
+    for key in (
+        "speeds",
+        "natural_frequencies",
+        "log_decrements",
+        "whirl",
+        "critical_speeds",
+        "stability_threshold_speed",
+        "bearings",
+    ):
         assert key in d
     n = len(d["speeds"])
     assert np.shape(d["natural_frequencies"]) == (n, 4) and np.shape(d["log_decrements"]) == (n, 4)
@@ -108,7 +115,7 @@ def test_case_with_a_load_is_used_and_the_difference_reported(tmp_path, capsys):
     case = case.replace('cavitation = "gumbel"', 'cavitation = "gumbel"\n[grid]\nn_theta = 32\nn_z = 8')
     (tmp_path / "b.toml").write_text(case)
     rotor = (EXAMPLES / "rig-rotor.toml").read_text().replace("rig-bearing.toml", "b.toml")
-    rotor = rotor.replace('speeds = "60:600:19"', 'speeds = [200.0, 261.8, 300.0]').replace("modes = 4", "modes = 2")
+    rotor = rotor.replace('speeds = "60:600:19"', "speeds = [200.0, 261.8, 300.0]").replace("modes = 4", "modes = 2")
     (tmp_path / "r.toml").write_text(rotor)
     assert main(["rotor", str(tmp_path / "r.toml"), "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
@@ -120,7 +127,9 @@ def test_case_with_a_load_is_used_and_the_difference_reported(tmp_path, capsys):
 
 
 def test_case_with_a_position_is_refused(tmp_path, capsys):
-    case = (EXAMPLES / "rig-bearing.toml").read_text().replace("speed = 261.8", "speed = 261.8\nposition = [0.0, -1e-5]")
+    case = (
+        (EXAMPLES / "rig-bearing.toml").read_text().replace("speed = 261.8", "speed = 261.8\nposition = [0.0, -1e-5]")
+    )
     (tmp_path / "b.toml").write_text(case)
     rotor = (EXAMPLES / "rig-rotor.toml").read_text().replace("rig-bearing.toml", "b.toml")
     (tmp_path / "r.toml").write_text(rotor)

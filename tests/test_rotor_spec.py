@@ -67,7 +67,11 @@ BAD = [
     (("shaft", "material", "density"), "7850", r"shaft\.material\.density must be a finite number"),
     (("shaft", "material", "colour"), 1, r"unknown key\(s\) in shaft\.material: colour"),
     (("shaft", "elements", 0, "length"), 0.0, r"shaft\.elements\[0\]\.length must be in \(0, inf\) m"),
-    (("shaft", "elements", 1, "inner_diameter"), 0.04, r"shaft\.elements\[1\]\.inner_diameter must be in \[0, 0\.03\) m"),
+    (
+        ("shaft", "elements", 1, "inner_diameter"),
+        0.04,
+        r"shaft\.elements\[1\]\.inner_diameter must be in \[0, 0\.03\) m",
+    ),
     (("shaft", "elements", 0, "od"), 0.1, r"unknown key\(s\) in shaft\.elements\[0\]: od"),
     (("disks", 0, "node"), 3, r"disks\[0\]\.node must be an integer in \[0, 2\]"),
     (("disks", 0, "mass"), -2.0, r"disks\[0\]\.mass must be in \(0, inf\) kg"),

@@ -17,13 +17,13 @@ import pytest
 
 pytest.importorskip("ross", reason="ross-rotordynamics (the 'rotor' extra) is not installed")
 
-from hydrobearing.case import load_case  # noqa: E402
-from hydrobearing.dynamics.stability import GRAVITY  # noqa: E402
-from hydrobearing.rotor import analyze_rotor, rotor_from_dict, weight_share  # noqa: E402
-from hydrobearing.rotor.bearings import fixed_coefficients  # noqa: E402
-from hydrobearing.rotor.modal import modes_at  # noqa: E402
-from hydrobearing.rotor.model import build_rotor  # noqa: E402
-from hydrobearing.studies.sweep import speed_sweep, threshold_speed  # noqa: E402
+from hydrobearing.case import load_case
+from hydrobearing.dynamics.stability import GRAVITY
+from hydrobearing.rotor import analyze_rotor, rotor_from_dict, weight_share
+from hydrobearing.rotor.bearings import fixed_coefficients
+from hydrobearing.rotor.modal import modes_at
+from hydrobearing.rotor.model import build_rotor
+from hydrobearing.studies.sweep import speed_sweep, threshold_speed
 
 STEEL = {"density": 7850.0, "youngs_modulus": 2.05e11, "poisson_ratio": 0.29}
 #: Support stiffness for "rigid" pins, N/m: 1e6 times the shaft's midspan stiffness 48 EI / L³, so the

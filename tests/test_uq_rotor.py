@@ -9,6 +9,7 @@ whirl ν = √(k/m), onset at β Ω = c √(k/m)), so every sample's log decreme
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 import numpy as np
 import pandas as pd
@@ -16,8 +17,8 @@ import pytest
 
 pytest.importorskip("ross", reason="ross-rotordynamics (the 'rotor' extra) is not installed")
 
-from hydrobearing.errors import InvalidParameterError  # noqa: E402
-from hydrobearing.uq import run_uq, spec_from_dict  # noqa: E402
+from hydrobearing.errors import InvalidParameterError
+from hydrobearing.uq import run_uq, spec_from_dict
 
 K, C, BETA0, MASS = 1e6, 2000.0, 1600.0, 6.0  # N/m, N·s/m, N·s/m per (rad/s)·… , kg per bearing
 OMEGA_N = math.sqrt(K / MASS)
@@ -28,7 +29,12 @@ class CrossCoupledBearing:
 
     input_names = ("speed", "load", "preload", "wear_depth")
     output_names = ("eccentricity_ratio", "kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
-    bounds = {"speed": (10.0, 1000.0), "load": (1.0, 1000.0), "preload": (0.0, 0.9), "wear_depth": (0.0, 1e-4)}
+    bounds: ClassVar[dict] = {
+        "speed": (10.0, 1000.0),
+        "load": (1.0, 1000.0),
+        "preload": (0.0, 0.9),
+        "wear_depth": (0.0, 1e-4),
+    }
 
     def predict(self, inputs: pd.DataFrame) -> pd.DataFrame:
         speed = inputs["speed"].to_numpy(float)
@@ -175,8 +181,11 @@ def test_st_bearing_element_builds_an_st_rotor():
 
     spec = spec_from_dict(
         {
-            "case": {"bearing": {"stator_radius": 0.015, "clearance": 9e-5, "length": 0.02}, "fluid": {"viscosity": 0.05},
-                     "operation": {"speed": 300.0, "load": 60.0}},
+            "case": {
+                "bearing": {"stator_radius": 0.015, "clearance": 9e-5, "length": 0.02},
+                "fluid": {"viscosity": 0.05},
+                "operation": {"speed": 300.0, "load": 60.0},
+            },
             "n_samples": 8,
             "parameters": {"preload": {"distribution": "uniform", "lower": 0.1, "upper": 0.5}},
             "evaluator": {"kind": "surrogate", "model": "in-memory"},

@@ -141,7 +141,9 @@ class RotorVerdict:
         return [c["speed"] for c in self.criticals]
 
 
-def rotor_verdict(spec: RotorSpec, tables: Sequence[CoefficientTable], *, speeds: Sequence[float] | None = None) -> RotorVerdict:
+def rotor_verdict(
+    spec: RotorSpec, tables: Sequence[CoefficientTable], *, speeds: Sequence[float] | None = None
+) -> RotorVerdict:
     """Build the ROSS rotor with ``tables`` and run the modal analysis at ``speeds`` (default: the analysis
     speeds) and at the running speed; refuses speeds outside the coefficients' speed range."""
     speeds = spec.analysis.speeds if speeds is None else np.asarray(speeds, float)
@@ -153,9 +155,7 @@ def rotor_verdict(spec: RotorSpec, tables: Sequence[CoefficientTable], *, speeds
     table = campbell(rotor, speeds, spec.analysis.modes)
     running = modes_at(rotor, spec.analysis.running_speed, spec.analysis.modes)
     threshold, verdict = stability_threshold(table)
-    return RotorVerdict(
-        table, tuple(critical_speeds(table)), threshold, verdict, running, time.perf_counter() - t0
-    )
+    return RotorVerdict(table, tuple(critical_speeds(table)), threshold, verdict, running, time.perf_counter() - t0)
 
 
 @dataclass(frozen=True, eq=False)

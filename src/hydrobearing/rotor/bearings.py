@@ -235,7 +235,9 @@ def predict_coefficients(
     values = pred[list(COEFFICIENT_KEYS)].to_numpy(float)
     ecc = pred["eccentricity_ratio"].to_numpy(float)
     if not (np.isfinite(values).all() and np.isfinite(ecc).all()):
-        raise InvalidParameterError(f"the surrogate predicted non-finite coefficients for case {bearing_case.path.name}")
+        raise InvalidParameterError(
+            f"the surrogate predicted non-finite coefficients for case {bearing_case.path.name}"
+        )
     n_speeds = len(speeds)
     n_samples = len(frame) // n_speeds
     k = values[:, :4].reshape(n_samples, n_speeds, 2, 2)

@@ -98,5 +98,7 @@ def bearing_element(node: int, table: CoefficientTable, tag: str) -> Any:
 def build_rotor(spec: RotorSpec, tables: Sequence[CoefficientTable]) -> Any:
     """The ``ross.Rotor`` of ``spec`` with one coefficient table per bearing (in [[bearings]] order)."""
     rs = import_ross()
-    bearings = [bearing_element(b.node, t, f"bearing{k}") for k, (b, t) in enumerate(zip(spec.bearings, tables, strict=True))]
+    bearings = [
+        bearing_element(b.node, t, f"bearing{k}") for k, (b, t) in enumerate(zip(spec.bearings, tables, strict=True))
+    ]
     return rs.Rotor(shaft_elements(spec), disk_elements(spec), bearings)

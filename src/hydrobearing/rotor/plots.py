@@ -46,8 +46,13 @@ def _save(fig, path: Path) -> Path:
 
 
 def _speed_marks(ax, running: float, threshold: float | None, criticals: Sequence[float]) -> None:
-    ax.axvspan(running * (1 - API684_MARGIN) * RPM, running * (1 + API684_MARGIN) * RPM, color="0.85", zorder=0,
-               label=f"running speed ±{100 * API684_MARGIN:.0f} % (API 684)")
+    ax.axvspan(
+        running * (1 - API684_MARGIN) * RPM,
+        running * (1 + API684_MARGIN) * RPM,
+        color="0.85",
+        zorder=0,
+        label=f"running speed ±{100 * API684_MARGIN:.0f} % (API 684)",
+    )
     ax.axvline(running * RPM, color="0.4", lw=1)
     if threshold is not None:
         ax.axvline(threshold * RPM, color="tab:red", ls="--", lw=1.2, label=f"threshold {threshold * RPM:.0f} rpm")
@@ -81,16 +86,33 @@ def campbell_figure(
     if band is not None:
         bs, lo, hi = band
         for j in range(lo.shape[1]):
-            ax.fill_between(bs * RPM, lo[:, j] * RPM, hi[:, j] * RPM, color="tab:blue", alpha=0.18, lw=0,
-                            label="5–95 % of samples" if j == 0 else None)
+            ax.fill_between(
+                bs * RPM,
+                lo[:, j] * RPM,
+                hi[:, j] * RPM,
+                color="tab:blue",
+                alpha=0.18,
+                lw=0,
+                label="5–95 % of samples" if j == 0 else None,
+            )
     for j in range(wd.shape[1]):
         ax.plot(s, wd[:, j], color="0.6", lw=0.8, zorder=1)
         whirl = np.array([w[j] for w in table.whirl])
         for kind, marker in MARKERS.items():
             m = whirl == kind
             if m.any():
-                sc = ax.scatter(s[m], wd[m, j], c=ld[m, j], cmap="RdYlGn", norm=norm, marker=marker, s=36,
-                                edgecolors="k", linewidths=0.3, zorder=3)
+                sc = ax.scatter(
+                    s[m],
+                    wd[m, j],
+                    c=ld[m, j],
+                    cmap="RdYlGn",
+                    norm=norm,
+                    marker=marker,
+                    s=36,
+                    edgecolors="k",
+                    linewidths=0.3,
+                    zorder=3,
+                )
     top = max(float(np.nanmax(wd)), float(s[-1]))
     ax.plot([0, s[-1]], [0, s[-1]], color="k", lw=1, label="1× (synchronous)")
     for kind, marker in MARKERS.items():
@@ -123,9 +145,14 @@ def mode_shape_figure(spec: RotorSpec, modes: ModeSet, path: str | Path, title: 
     fig, ax = plt.subplots(figsize=(8.0, 4.5))
     z = spec.node_positions * 1e3
     for j in range(len(modes.damped)):
-        ax.plot(z, modes.amplitude[j], "o-", ms=3,
-                label=f"mode {j + 1}: {modes.damped[j]:.4g} rad/s ({modes.damped[j] * RPM:.4g} cpm), "
-                f"δ = {modes.log_decrement[j]:.3g}, {modes.whirl[j]}")
+        ax.plot(
+            z,
+            modes.amplitude[j],
+            "o-",
+            ms=3,
+            label=f"mode {j + 1}: {modes.damped[j]:.4g} rad/s ({modes.damped[j] * RPM:.4g} cpm), "
+            f"δ = {modes.log_decrement[j]:.3g}, {modes.whirl[j]}",
+        )
     for k, b in enumerate(spec.bearings):
         ax.plot(z[b.node], 0, marker="^", ms=12, color="tab:brown", label="bearing" if k == 0 else None, ls="")
     for k, d in enumerate(spec.disks):
@@ -181,10 +208,13 @@ def rotor_figures(result: RotorResult, outdir: str | Path) -> dict[str, Path]:
             title=f"{name}: Campbell diagram and log decrements",
         ),
         "mode_shapes": mode_shape_figure(
-            spec, v.running, out / "mode_shapes.png",
+            spec,
+            v.running,
+            out / "mode_shapes.png",
             title=f"{name}: mode shapes at the running speed {spec.analysis.running_speed:.4g} rad/s "
             f"({spec.analysis.running_speed * RPM:.5g} rpm)",
         ),
-        "coefficients": coefficient_figure(result.bearings, out / "coefficients.png",
-                                           title=f"{name}: bearing coefficients against speed"),
+        "coefficients": coefficient_figure(
+            result.bearings, out / "coefficients.png", title=f"{name}: bearing coefficients against speed"
+        ),
     }

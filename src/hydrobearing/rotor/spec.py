@@ -177,7 +177,7 @@ class BearingSupport:
         where = f"bearings[{self.index}]"
         if (self.case is None) == (self.stiffness is None):
             raise InvalidParameterError(
-                f"{where} must give either case = \"file.toml\" or fixed coefficients "
+                f'{where} must give either case = "file.toml" or fixed coefficients '
                 f"({', '.join(COEFFICIENT_KEYS)}), not both and not neither"
             )
         if self.surrogate is not None and self.case is None:
@@ -313,7 +313,7 @@ def _bearing(table: Mapping[str, Any], k: int, base_dir: Path) -> BearingSupport
         raise InvalidParameterError(f"{where}.surrogate needs case (the bearing whose coefficients it predicts)")
     if not given:
         raise InvalidParameterError(
-            f"{where} must give either case = \"file.toml\" or fixed coefficients ({', '.join(COEFFICIENT_KEYS)})"
+            f'{where} must give either case = "file.toml" or fixed coefficients ({", ".join(COEFFICIENT_KEYS)})'
         )
     values = {name: _number(f"{where}.{name}", table.get(name, 0.0)) for name in COEFFICIENT_KEYS}
     stiffness = readonly([[values["kxx"], values["kxy"]], [values["kyx"], values["kyy"]]])

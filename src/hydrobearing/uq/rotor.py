@@ -251,9 +251,7 @@ def run_rotor_study(
         np.nanquantile(damped[ok], BAND_QUANTILES[1], axis=0) if ok.any() else damped[0],
     )
     timings = {"bearings": t_bearings, "ross": t_ross, "total": time.perf_counter() - t0}
-    return RotorStudyResult(
-        study, rotor, per, tuple(stats), tuple(probs), nominal, band, kind, timings, tuple(notes)
-    )
+    return RotorStudyResult(study, rotor, per, tuple(stats), tuple(probs), nominal, band, kind, timings, tuple(notes))
 
 
 def write_rotor_report(result: RotorStudyResult, outdir: str | Path) -> dict[str, Path]:
@@ -292,9 +290,7 @@ def rotor_markdown(result: RotorStudyResult, table: Any) -> list[str]:
     conf = round(100 * result.statistics[0].confidence) if hasattr(result.statistics[0], "confidence") else 95
     lines = ["", f"## Rotor level ({result.evaluator}, {len(result.per_sample)} rotors)", ""]
     lines.append(f"- rotor: {result.spec.file}; running speed {result.spec.running_speed:g} rad/s")
-    lines.append(
-        f"- time: bearings {result.timings['bearings']:.3g} s, ROSS {result.timings['ross']:.3g} s"
-    )
+    lines.append(f"- time: bearings {result.timings['bearings']:.3g} s, ROSS {result.timings['ross']:.3g} s")
     for note in result.notes:
         lines.append(f"- note: {note}")
     stats = pd.DataFrame([s.to_dict() for s in result.statistics])

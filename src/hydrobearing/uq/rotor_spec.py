@@ -40,7 +40,9 @@ class RotorStudySpec:
 
     def __post_init__(self) -> None:
         if isinstance(self.running_speed, bool) or not isinstance(self.running_speed, (int, float)):
-            raise InvalidParameterError(f"rotor.running_speed must be a finite number (rad/s); got {self.running_speed!r}")
+            raise InvalidParameterError(
+                f"rotor.running_speed must be a finite number (rad/s); got {self.running_speed!r}"
+            )
         check_positive("rotor.running_speed", self.running_speed, unit="rad/s")
         if self.evaluator is not None:
             check_choice("rotor.evaluator", self.evaluator, ROTOR_EVALUATORS)
@@ -55,9 +57,7 @@ class RotorStudySpec:
 
         spec = load_rotor(self.file)
         speeds = spec.analysis.speeds
-        check_range(
-            "rotor.running_speed", self.running_speed, float(speeds[0]), float(speeds[-1]), unit="rad/s"
-        )
+        check_range("rotor.running_speed", self.running_speed, float(speeds[0]), float(speeds[-1]), unit="rad/s")
         analysis = dataclasses.replace(spec.analysis, running_speed=float(self.running_speed))
         return dataclasses.replace(spec, analysis=analysis)
 
