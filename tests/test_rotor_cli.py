@@ -135,3 +135,25 @@ def test_case_with_a_position_is_refused(tmp_path, capsys):
     (tmp_path / "r.toml").write_text(rotor)
     assert main(["rotor", str(tmp_path / "r.toml")]) == 2
     assert "gives [operation] position" in capsys.readouterr().err
+
+
+def test_modal_analysis_is_rosss_run_modal(rotor_file):
+    """Same-code guard: the fast eigen path gives ROSS's own run_modal frequencies, log decrements, whirl."""
+    from hydrobearing.rotor.bearings import fixed_coefficients
+    from hydrobearing.rotor.modal import LATERAL, WHIRL_NAMES, _lateral_share, modes_at
+    from hydrobearing.rotor.model import build_rotor
+
+    spec = load_rotor(rotor_file)
+    tables = [fixed_coefficients(b.stiffness, b.damping, spec.analysis.speeds) for b in spec.bearings]
+    rotor = build_rotor(spec, tables)
+    mine = modes_at(rotor, 800.0, 4)
+    modal = rotor.run_modal(800.0, num_modes=2 * rotor.ndof, sparse=False)
+    ross = [
+        i
+        for i, s in enumerate(modal.shapes)
+        if s.mode_type == LATERAL and modal.wd[i] > 0 and _lateral_share(modal.evectors[: rotor.ndof, i], 6) > 0.9
+    ][:4]
+    np.testing.assert_allclose(mine.damped, modal.wd[ross], rtol=1e-9)
+    np.testing.assert_allclose(mine.log_decrement, modal.log_dec[ross], rtol=1e-7, atol=1e-9)
+    assert list(mine.whirl) == [WHIRL_NAMES[modal.shapes[i].whirl] for i in ross]
+    assert set(mine.whirl) == {"forward", "backward"}

@@ -60,7 +60,7 @@ def _rotor_files(tmp_path, speeds="100:600:21"):
         f"elements = [{', '.join([el] * 4)}]\n"
         f"[[disks]]\nnode = 2\nmass = {2 * MASS}\npolar_inertia = 1e-4\ndiametral_inertia = 1e-4\n"
         "[[bearings]]\nnode = 0\ncase = 'bearing.toml'\n[[bearings]]\nnode = 4\ncase = 'bearing.toml'\n"
-        f"[analysis]\nspeeds = '{speeds}'\nmodes = 2\n"
+        f"[analysis]\nspeeds = '{speeds}'\nmodes = 4\n"
     )
     return tmp_path / "rotor.toml"
 

@@ -15,8 +15,6 @@ A case that gives no ``[operation] load`` takes the rotor's weight share at its 
 
 from __future__ import annotations
 
-import dataclasses
-import math
 import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -250,16 +248,6 @@ def predict_coefficients(
     ]
 
 
-def case_label(path: Path) -> str:
-    """Short name of a case file for tables and figures."""
-    return Path(path).stem
-
-
-def relative_difference(value: float, reference: float) -> float:
-    """(value − reference) / reference, NaN for a zero reference."""
-    return (value - reference) / reference if reference else math.nan
-
-
 __all__ = [
     "BearingCase",
     "CoefficientTable",
@@ -269,7 +257,3 @@ __all__ = [
     "solve_coefficients",
     "surrogate_inputs",
 ]
-
-
-def _replace(table: CoefficientTable, **changes: Any) -> CoefficientTable:  # pragma: no cover - helper
-    return dataclasses.replace(table, **changes)

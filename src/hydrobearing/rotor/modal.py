@@ -1,10 +1,10 @@
-"""Modal analysis per speed through ROSS, and what a stability study reads from it.
+"""Modal analysis per speed with ROSS's rotor matrices, and what a stability study reads from it.
 
-:func:`campbell` runs ``ross.Rotor.run_modal`` (dense eigen solve, all eigenvalues) at each analysis speed
-and keeps the ``modes`` lowest damped *lateral* modes (ROSS 2.x elements carry axial and torsional degrees
-of freedom too). :func:`critical_speeds` finds where a forward mode's damped natural frequency crosses the
-1× line; :func:`stability_threshold` where the smallest log decrement changes sign. Both interpolate
-linearly between analysis speeds, so their resolution is the speed grid's.
+:func:`campbell` solves ROSS's state matrix (``Rotor.A``: its M, K(Ω), C(Ω), G; dense eigen solve) at each
+analysis speed and keeps the ``modes`` lowest damped *lateral* modes (ROSS 2.x elements carry axial and
+torsional degrees of freedom too). :func:`critical_speeds` finds where a forward mode's damped natural
+frequency crosses the 1× line; :func:`stability_threshold` where the smallest log decrement changes sign.
+Both interpolate linearly between analysis speeds, so their resolution is the speed grid's.
 
 ROSS evaluates each bearing's K and C at the rotor speed (the film has no inertia, so the coefficients do
 not depend on the whirl frequency); the speeds asked here must lie within the speeds at which the
@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import scipy.linalg as la
 
 from .._checks import readonly
 from ..errors import InvalidParameterError
@@ -32,9 +33,8 @@ LATERAL = "Lateral"
 #: decrements of ±1e-7 that would fake a stability threshold (seen on a near-rigid Jeffcott rotor). Lateral,
 #: axial and torsional motions are uncoupled in the linear model, so a real mode has a share of 1 or 0.
 MIN_LATERAL_SHARE = 0.9
-#: Eigenvalues asked of ROSS per mode kept: twice the modes leaves room for the axial and torsional modes
-#: that interleave with the lateral ones; if too few lateral modes come back, all are asked for.
-_OVERSAMPLE = 3
+#: ``Rotor.run_modal`` drops eigenvalues with |λ| ≤ 0.1 rad/s (rigid-body modes); so does this module.
+ROSS_ZERO_EIGENVALUE = 0.1
 
 
 def check_within(speeds: Sequence[float], available: Sequence[float], what: str = "analysis speed") -> None:
@@ -72,37 +72,59 @@ def _lateral_share(vector: np.ndarray, number_dof: int) -> float:
     return float(lateral / total) if total > 0 else 0.0
 
 
+def _whirl_and_axis(displacement: np.ndarray, number_dof: int) -> tuple[str, np.ndarray]:
+    """Whirl of one mode and the orbit's semi-major axis at each node, as ROSS's ``Orbit`` defines them.
+
+    With u, v the complex x, y amplitudes at a node, the orbit turns forward (with the rotor) where
+    Im(ū v) < 0 (ROSS: 0 < arg v − arg u < π is backward); a mode is forward or backward when every node
+    agrees, mixed otherwise. The semi-major axis is √λ_max(T Tᵀ), T = [[Re u, −Im u], [Re v, −Im v]].
+    """
+    u = displacement[0::number_dof]
+    v = displacement[1::number_dof]
+    sense = np.imag(np.conj(u) * v)
+    whirl = "forward" if np.all(sense < 0) else "backward" if np.all(sense >= 0) else "mixed"
+    # λ_max of the 2×2 symmetric T Tᵀ in closed form.
+    a = u.real**2 + u.imag**2
+    c = v.real**2 + v.imag**2
+    b = u.real * v.real + u.imag * v.imag
+    major = np.sqrt(0.5 * (a + c) + np.sqrt(0.25 * (a - c) ** 2 + b**2))
+    return whirl, major
+
+
 def modes_at(rotor: Any, speed: float, modes: int) -> ModeSet:
-    """The ``modes`` lowest damped lateral modes of the ROSS ``rotor`` at ``speed`` (rad/s)."""
-    asked = 2 * _OVERSAMPLE * modes
-    while True:
-        modal = rotor.run_modal(speed, num_modes=asked, sparse=False)
-        lateral = [
-            i
-            for i, s in enumerate(modal.shapes)
-            if s.mode_type == LATERAL
-            and modal.wd[i] > 0
-            and _lateral_share(modal.evectors[: rotor.ndof, i], rotor.number_dof) > MIN_LATERAL_SHARE
-        ]
-        if len(lateral) >= modes or asked >= 2 * rotor.ndof:
-            break
-        asked = 2 * rotor.ndof
-    keep = lateral[:modes]
+    """The ``modes`` lowest damped lateral modes of the ROSS ``rotor`` at ``speed`` (rad/s).
+
+    The eigenvalues of ROSS's state matrix ``rotor.A(speed)`` (its M, K(Ω), C(Ω), G assembled by ROSS),
+    filtered and sorted as ``Rotor.run_modal`` does (|λ| > 0.1, positive damped frequency, lowest first),
+    without building ROSS's ``Shape`` objects, which cost most of ``run_modal``'s time (tested to give
+    ROSS's own frequencies, log decrements and whirl).
+    """
+    evalues, evectors = la.eig(rotor.A(speed=speed))
+    ndof, number_dof = rotor.ndof, rotor.number_dof
+    candidates = np.flatnonzero((np.abs(evalues) > ROSS_ZERO_EIGENVALUE) & (evalues.imag > 0))
+    candidates = candidates[np.argsort(evalues.imag[candidates], kind="stable")]
+    keep = [i for i in candidates if _lateral_share(evectors[:ndof, i], number_dof) > MIN_LATERAL_SHARE][:modes]
     if len(keep) < modes:
         raise InvalidParameterError(
             f"analysis.modes must be at most {len(keep)} for this rotor (its underdamped lateral modes at "
             f"{speed:g} rad/s); got {modes}"
         )
-    amplitude = []
+    lam = evalues[keep]
+    wn = np.abs(lam)
+    zeta = -lam.real / wn
+    with np.errstate(invalid="ignore", divide="ignore"):
+        log_dec = 2 * np.pi * zeta / np.sqrt(1 - zeta**2)
+    whirls, amplitude = [], []
     for i in keep:
-        major = np.array([orbit.major_axis for orbit in modal.shapes[i].orbits], float)
+        whirl, major = _whirl_and_axis(evectors[:ndof, i], number_dof)
+        whirls.append(whirl)
         amplitude.append(major / major.max() if major.max() > 0 else major)
     return ModeSet(
         speed=float(speed),
-        damped=readonly(modal.wd[keep]),
-        undamped=readonly(modal.wn[keep]),
-        log_decrement=readonly(modal.log_dec[keep]),
-        whirl=tuple(WHIRL_NAMES.get(modal.shapes[i].whirl, str(modal.shapes[i].whirl).lower()) for i in keep),
+        damped=readonly(lam.imag),
+        undamped=readonly(wn),
+        log_decrement=readonly(log_dec),
+        whirl=tuple(whirls),
         amplitude=readonly(amplitude),
     )
 

@@ -8,7 +8,10 @@ arithmetic); with more, they are the rigid-support reactions of the continuous b
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
+from scipy.linalg import LinAlgWarning
 
 from .._checks import readonly
 from ..dynamics.stability import GRAVITY
@@ -35,7 +38,11 @@ def weight_share(spec: RotorSpec) -> np.ndarray:
     import_ross()
     dummy = fixed_coefficients(np.eye(2), np.zeros((2, 2)), np.asarray(spec.analysis.speeds[:2]))
     rotor = build_rotor(spec, [dummy] * len(spec.bearings))
-    rotor.run_static()
+    with warnings.catch_warnings():
+        # ROSS's rigid supports are springs of 1e20 N/m: scipy flags the matrix as ill-conditioned, yet the
+        # reactions match the lever rule to 1e-9 (tests/test_rotor_verification.py).
+        warnings.simplefilter("ignore", LinAlgWarning)
+        rotor.run_static()
     # ROSS 2.3 stores the support forces on the rotor (not on the results): along y, upward positive.
     forces = rotor.bearing_forces_nodal
     shares = [float(np.ravel(forces[f"node_{b.node}"])[0]) * GRAVITY / ROSS_GRAVITY for b in spec.bearings]
