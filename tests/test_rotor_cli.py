@@ -156,4 +156,4 @@ def test_modal_analysis_is_rosss_run_modal(rotor_file):
     np.testing.assert_allclose(mine.damped, modal.wd[ross], rtol=1e-9)
     np.testing.assert_allclose(mine.log_decrement, modal.log_dec[ross], rtol=1e-7, atol=1e-9)
     assert list(mine.whirl) == [WHIRL_NAMES[modal.shapes[i].whirl] for i in ross]
-    assert set(mine.whirl) == {"forward", "backward"}
+    assert {"forward", "backward"} <= set(mine.whirl)

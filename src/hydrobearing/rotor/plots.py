@@ -122,7 +122,8 @@ def campbell_figure(
     ax.set_ylabel("damped natural frequency, rpm (cpm)")
     _rad_axis(ax, "y")
     _rad_axis(ax, "x")
-    cb = fig.colorbar(sc, ax=[ax, ax2], shrink=0.5, pad=0.1)
+    # The colour bar gets its own axes right of the rad/s axis, so the two labels do not overlap.
+    cb = fig.colorbar(sc, cax=fig.add_axes((0.9, 0.45, 0.02, 0.4)))
     cb.set_label("log decrement")
     ax.legend(fontsize=7, loc="upper left")
     ax.grid(alpha=0.3)
@@ -135,7 +136,7 @@ def campbell_figure(
     ax2.legend(fontsize=7, ncol=2)
     ax2.grid(alpha=0.3)
     fig.suptitle(title or "Campbell diagram")
-    fig.subplots_adjust(left=0.1, right=0.78, top=0.9, bottom=0.08, hspace=0.12)
+    fig.subplots_adjust(left=0.1, right=0.8, top=0.9, bottom=0.08, hspace=0.12)
     return _save(fig, path)
 
 
