@@ -49,20 +49,20 @@ class CrossCoupledBearing:
         return pd.DataFrame(out, index=inputs.index)
 
 
-def _rotor_files(tmp_path, speeds="100:600:21"):
+def _rotor_files(tmp_path, speeds="100:600:21", name="rotor.toml"):
     (tmp_path / "bearing.toml").write_text(
         "[bearing]\ngeometry = 'elliptical'\nstator_radius = 0.015\nclearance = 9e-5\nlength = 0.02\n"
         "preload = 0.3\n[fluid]\nviscosity = 0.05\n"
     )
     el = "{ length = 0.1, outer_diameter = 0.06 }"
-    (tmp_path / "rotor.toml").write_text(
+    (tmp_path / name).write_text(
         "[shaft]\nmaterial = { density = 1.0, youngs_modulus = 2e16, poisson_ratio = 0.29 }\n"
         f"elements = [{', '.join([el] * 4)}]\n"
         f"[[disks]]\nnode = 2\nmass = {2 * MASS}\npolar_inertia = 1e-4\ndiametral_inertia = 1e-4\n"
         "[[bearings]]\nnode = 0\ncase = 'bearing.toml'\n[[bearings]]\nnode = 4\ncase = 'bearing.toml'\n"
         f"[analysis]\nspeeds = '{speeds}'\nmodes = 4\n"
     )
-    return tmp_path / "rotor.toml"
+    return tmp_path / name
 
 
 def _spec(tmp_path, **over):
@@ -165,9 +165,8 @@ def test_rotor_spec_checks(tmp_path):
 
 def test_outside_training_box_refused(tmp_path):
     # Analysis speeds up to 1200 rad/s leave the stand-in's box (speed <= 1000).
-    spec = _spec(tmp_path)
-    _rotor_files(tmp_path, speeds="100:1200:12")
-    spec = _spec(tmp_path, rotor={"file": str(_rotor_files(tmp_path, "100:1200:12")), "running_speed": 300.0})
+    wide = _rotor_files(tmp_path, speeds="100:1200:12", name="wide.toml")
+    spec = _spec(tmp_path, n_samples=4, rotor={"file": str(wide), "running_speed": 300.0})
     with pytest.raises(InvalidParameterError, match=r"outside the surrogate's training box"):
         run_uq(spec, predictor=CrossCoupledBearing())
 

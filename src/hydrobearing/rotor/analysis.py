@@ -32,6 +32,7 @@ from .modal import (
     check_within,
     critical_speeds,
     modes_at,
+    one_blas_thread,
     separation_margins,
     stability_threshold,
 )
@@ -152,8 +153,9 @@ def rotor_verdict(
         check_within([spec.analysis.running_speed], t.speeds, "analysis.running_speed")
     t0 = time.perf_counter()
     rotor = build_rotor(spec, tables)
-    table = campbell(rotor, speeds, spec.analysis.modes)
-    running = modes_at(rotor, spec.analysis.running_speed, spec.analysis.modes)
+    with one_blas_thread():
+        table = campbell(rotor, speeds, spec.analysis.modes)
+        running = modes_at(rotor, spec.analysis.running_speed, spec.analysis.modes)
     threshold, verdict = stability_threshold(table)
     return RotorVerdict(table, tuple(critical_speeds(table)), threshold, verdict, running, time.perf_counter() - t0)
 

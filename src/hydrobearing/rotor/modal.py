@@ -13,6 +13,7 @@ coefficients were computed (:func:`check_within`): ROSS's spline would extrapola
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -60,6 +61,17 @@ class ModeSet:
     log_decrement: np.ndarray
     whirl: tuple[str, ...]
     amplitude: np.ndarray
+
+
+def one_blas_thread():
+    """One BLAS thread for a block of small dense eigen solves: on a 2-core machine under load, a 156 × 156
+    ``eig`` took 0.63 s wall with the default threads and 0.06 s with one (measured). Set once around a loop:
+    entering the limit costs more than one solve."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - threadpoolctl comes with the data extra
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 def _lateral_share(vector: np.ndarray, number_dof: int) -> float:
