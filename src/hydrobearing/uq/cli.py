@@ -77,6 +77,14 @@ def _run(args: argparse.Namespace) -> int:
         )
     for p in result.probabilities:
         print(f"P({p.description}) = {p.probability:.4g}  [{p.ci[0]:.4g}, {p.ci[1]:.4g}]  ({p.count}/{p.n})")
+    if result.rotor is not None:  # [rotor] (uq/rotor.py)
+        r = result.rotor
+        print(f"rotor level ({r.evaluator}, {len(r.per_sample)} rotors; bearings {r.timings['bearings']:.3g} s, "
+              f"ROSS {r.timings['ross']:.3g} s):")
+        for st in r.statistics:
+            print(f"  {st.name:<20}{st.mean:>13.5g}{st.std:>12.4g}{st.q05:>13.5g}{st.q50:>13.5g}{st.q95:>13.5g}")
+        for p in r.probabilities:
+            print(f"  P({p.description}) = {p.probability:.4g}  [{p.ci[0]:.4g}, {p.ci[1]:.4g}]  ({p.count}/{p.n})")
     for note in result.notes:
         print(f"note: {note}")
     if args.check_solver is not None:
