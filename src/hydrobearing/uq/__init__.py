@@ -9,6 +9,7 @@ Modules (each imports only those above it):
 - ``thresholds``: min-film, k_xx − k_xy and whirl-instability events
 - ``sobol``: Saltelli/Jansen Monte Carlo indices, indices from PCE coefficients
 - ``export``: coefficients per speed for ROSS's ``ST_BearingElement``
+- ``rotor_spec``, ``rotor``: the ``[rotor]`` table — every sample's bearings in a ROSS rotor (docs/rotor.md)
 - ``plots``: convergence, histograms, Sobol bars (PNG)
 - ``study``: :func:`run_uq`, :func:`write_report`, :func:`compare_evaluators`, :func:`compare_with_solver`
 
