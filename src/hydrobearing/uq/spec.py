@@ -68,9 +68,8 @@ from ..config import in_file, read_toml
 from ..errors import InvalidParameterError
 from ..names import COEFFICIENTS as _COEFFICIENTS
 from ..names import INPUTS
-from .viscosity import ViscosityLaw
 from .rotor_spec import ROTOR_SET_INPUTS, RotorStudySpec, rotor_study_from_table
-
+from .viscosity import ViscosityLaw
 
 #: The uncertain inputs a study may vary, with the base-case key each overrides and its valid range.
 PARAMETERS: dict[str, dict[str, Any]] = {
