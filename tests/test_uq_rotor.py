@@ -181,7 +181,7 @@ def test_st_bearing_element_builds_an_st_rotor():
     spec = spec_from_dict(
         {
             "case": {
-                "bearing": {"stator_radius": 0.015, "clearance": 9e-5, "length": 0.02},
+                "bearing": {"stator_radius": 0.015, "clearance": 9e-5, "length": 0.02, "wear_depth": 0.0},
                 "fluid": {"viscosity": 0.05},
                 "operation": {"speed": 300.0, "load": 60.0},
             },
