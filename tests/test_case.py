@@ -28,7 +28,16 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 EXAMPLES_DIR = Path(hydrobearing.__file__).parent / "examples"
-EXAMPLES = sorted(EXAMPLES_DIR.glob("*.toml"))
+
+
+def _is_loaded_case(path: Path) -> bool:
+    # The examples folder also ships a rotor file and its bearing case, whose load is the rotor's weight
+    # share (tests/test_rotor_*.py): only bearing cases that give their own load belong here.
+    data = tomllib.loads(path.read_text())
+    return "bearing" in data and "load" in data.get("operation", {})
+
+
+EXAMPLES = [p for p in sorted(EXAMPLES_DIR.glob("*.toml")) if _is_loaded_case(p)]
 
 # The equilibrium's own stopping test is |f + W| / W ≤ 1e-10; the JSON force is that force.
 BALANCE_TOL = 1e-8
