@@ -8,7 +8,7 @@ import argparse
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "demo",
-        help="dataset -> surrogates -> UQ study -> report folder (a few minutes on 2 cores)",
+        help="dataset -> surrogates -> UQ study -> report folder (5–10 minutes on 2 cores)",
         description="Generate the demo dataset, train the network and PCE surrogates, run the UQ study through "
         "the better one and write a report folder; every training and study is an MLflow run.",
     )
