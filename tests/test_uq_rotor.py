@@ -9,6 +9,7 @@ whirl ν = √(k/m), onset at β Ω = c √(k/m)), so every sample's log decreme
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
@@ -17,6 +18,7 @@ import pytest
 
 pytest.importorskip("ross", reason="ross-rotordynamics (the 'rotor' extra) is not installed")
 
+import hydrobearing
 from hydrobearing.errors import InvalidParameterError
 from hydrobearing.uq import run_uq, spec_from_dict
 
@@ -202,3 +204,92 @@ def test_st_bearing_element_builds_an_st_rotor():
     assert len(built) == 4
     k = np.asarray(built[2].bearing_elements[0].K(speeds[1]))
     assert k[0, 1] == pytest.approx(export.coefficients["kxy"][1, 2], rel=1e-9)
+
+
+class RecordingBearing(CrossCoupledBearing):
+    """The stand-in that keeps every query frame (one per bearing of the rotor)."""
+
+    def __init__(self) -> None:
+        self.frames: list[pd.DataFrame] = []
+
+    def predict(self, inputs: pd.DataFrame) -> pd.DataFrame:
+        self.frames.append(inputs.copy())
+        return super().predict(inputs)
+
+
+def test_independent_draws_per_bearing(tmp_path):
+    """rotor.independent: bearing 1 gets its own preload (a permutation of the samples), wear stays shared."""
+    spec = _spec(tmp_path, rotor={"file": "rotor.toml", "running_speed": 300.0, "independent": ["preload"]})
+    predictor = RecordingBearing()
+    result = run_uq(spec, predictor=predictor)
+    per, samples = result.rotor.per_sample, result.samples
+    np.testing.assert_array_equal(per["preload_bearing0"], samples["preload"])
+    np.testing.assert_array_equal(np.sort(per["preload_bearing1"]), np.sort(samples["preload"]))
+    assert np.mean(per["preload_bearing1"].to_numpy() == samples["preload"].to_numpy()) < 0.2
+    assert abs(np.corrcoef(per["preload_bearing0"], per["preload_bearing1"])[0, 1]) < 0.5
+    # The rotor's two bearing queries (the last two frames before the nominal ones): n samples x 21 speeds each.
+    n_speeds = 21
+    queries = [f for f in predictor.frames if len(f) == 32 * n_speeds]
+    first, second = queries[-2:]
+    np.testing.assert_array_equal(first["preload"].to_numpy()[::n_speeds], samples["preload"])
+    np.testing.assert_array_equal(second["preload"].to_numpy()[::n_speeds], per["preload_bearing1"])
+    np.testing.assert_array_equal(second["wear_depth"].to_numpy()[::n_speeds], samples["wear_depth"])
+    # Shared draws reproduce the closed form (test above); independent ones change the answer.
+    shared = run_uq(_spec(tmp_path), predictor=CrossCoupledBearing()).rotor.per_sample
+    assert not np.allclose(shared["min_log_decrement"], per["min_log_decrement"])
+    assert "drawn for each bearing on its own" in " ".join(result.rotor.notes)
+    with pytest.raises(InvalidParameterError, match=r"rotor\.independent must name parameters of the study"):
+        _spec(tmp_path, rotor={"file": "rotor.toml", "running_speed": 300.0, "independent": ["clearance"]})
+
+
+def test_lateral_state_matrix_is_rosss():
+    """Shaft and disks built once (rotor/model.py): the same eigenvalues as ROSS's own Rotor.A, between the
+    coefficient speeds too (ROSS's interpolation), with cross-coupled, unequal bearings."""
+    from hydrobearing.rotor import load_rotor
+    from hydrobearing.rotor.bearings import fixed_coefficients
+    from hydrobearing.rotor.modal import modes_at
+    from hydrobearing.rotor.model import build_rotor, rotor_matrices
+
+    # The rig of the examples (steel): the near-rigid stand-in rotor above is too ill-conditioned
+    # (E = 2e16 Pa on 1 kg/m³) for two ways of forming M⁻¹K to agree beyond 1e-5.
+    spec = load_rotor(Path(hydrobearing.__file__).parent / "examples" / "rig-rotor.toml")
+    speeds = spec.analysis.speeds
+    k = np.array([[1e6, 4e5], [-6e5, 1.5e6]])
+    c = np.array([[2e3, 300.0], [300.0, 3e3]])
+    grow = (1.0 + speeds / 600.0)[:, None, None]
+    tables = [fixed_coefficients(k * grow, c, speeds), fixed_coefficients(1.7 * k, 0.5 * c * grow, speeds)]
+    ross_rotor = build_rotor(spec, tables)
+    mine = rotor_matrices(spec).with_bearings(spec, tables)
+    assert mine.ndof == 2 * ross_rotor.ndof // 3  # x, y, α, β of x, y, z, α, β, θ
+    for speed in (60.0, 250.0, 333.3, 600.0):
+        a, b = modes_at(mine, speed, 4), modes_at(ross_rotor, speed, 4)
+        np.testing.assert_allclose(a.damped, b.damped, rtol=1e-9)
+        np.testing.assert_allclose(a.log_decrement, b.log_decrement, rtol=1e-7, atol=1e-10)
+        assert a.whirl == b.whirl
+        np.testing.assert_allclose(a.amplitude, b.amplitude, atol=1e-8)
+
+
+def test_solver_evaluator_matches_the_rotor_command(tmp_path):
+    """rotor.evaluator = "solver": each sample's bearings solved with its inputs give what `hydrobearing
+    rotor` gives on a case file that holds the same inputs (the same rotor, solved end to end)."""
+    from hydrobearing.rotor import analyze_rotor, load_rotor
+
+    case = (
+        "[bearing]\ngeometry = 'elliptical'\nstator_radius = 0.015\nclearance = 9e-5\nlength = 0.02\n"
+        "preload = {preload}\nwear_depth = {wear}\nwear_angle_deg = 0.0\n[fluid]\nviscosity = 0.05\n"
+        "[grid]\nn_theta = 48\nn_z = 12\n[model]\ncavitation = 'gumbel'\n"
+    )
+    rotor_file = _rotor_files(tmp_path, speeds="200:400:3", name="small.toml")
+    rotor_file.write_text(rotor_file.read_text() + "running_speed = 300.0\n")
+    spec = _spec(tmp_path, n_samples=2, rotor={"file": "small.toml", "running_speed": 300.0, "evaluator": "solver"})
+    (tmp_path / "bearing.toml").write_text(case.format(preload=0.3, wear=0.0))  # after _spec's own
+    result = run_uq(spec, predictor=CrossCoupledBearing())
+    per = result.rotor.per_sample
+    assert result.rotor.evaluator == "solver" and not per["failed"].any()
+    for j in range(2):
+        row = result.samples.iloc[j]
+        (tmp_path / "bearing.toml").write_text(case.format(preload=row["preload"], wear=row["wear_depth"]))
+        alone = analyze_rotor(load_rotor(rotor_file), solver=True)
+        assert per["min_log_decrement"].iloc[j] == pytest.approx(alone.verdict.running.log_decrement.min(), rel=1e-9)
+    # The two samples differ in preload and wear, so their rotors do too.
+    assert per["min_log_decrement"].iloc[0] != pytest.approx(per["min_log_decrement"].iloc[1], rel=1e-3)

@@ -36,7 +36,7 @@ from .modal import (
     separation_margins,
     stability_threshold,
 )
-from .model import build_rotor
+from .model import RotorMatrices, rotor_matrices
 from .spec import COEFFICIENT_KEYS, RotorSpec
 from .weight import rotor_mass, weight_share
 
@@ -143,16 +143,24 @@ class RotorVerdict:
 
 
 def rotor_verdict(
-    spec: RotorSpec, tables: Sequence[CoefficientTable], *, speeds: Sequence[float] | None = None
+    spec: RotorSpec,
+    tables: Sequence[CoefficientTable],
+    *,
+    speeds: Sequence[float] | None = None,
+    matrices: RotorMatrices | None = None,
 ) -> RotorVerdict:
-    """Build the ROSS rotor with ``tables`` and run the modal analysis at ``speeds`` (default: the analysis
-    speeds) and at the running speed; refuses speeds outside the coefficients' speed range."""
+    """The modal analysis of the rotor with ``tables`` at ``speeds`` (default: the analysis speeds) and at
+    the running speed; refuses speeds outside the coefficients' speed range.
+
+    ``matrices``: ROSS's shaft and disk matrices of ``spec`` (:func:`~hydrobearing.rotor.model.rotor_matrices`),
+    built here when not given; a study of many rotors passes them once.
+    """
     speeds = spec.analysis.speeds if speeds is None else np.asarray(speeds, float)
     for t in tables:
         check_within(speeds, t.speeds)
         check_within([spec.analysis.running_speed], t.speeds, "analysis.running_speed")
     t0 = time.perf_counter()
-    rotor = build_rotor(spec, tables)
+    rotor = (rotor_matrices(spec) if matrices is None else matrices).with_bearings(spec, tables)
     with one_blas_thread():
         table = campbell(rotor, speeds, spec.analysis.modes)
         running = modes_at(rotor, spec.analysis.running_speed, spec.analysis.modes)

@@ -16,11 +16,19 @@ import os
 import sys
 import warnings
 from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+import scipy.linalg as la
+
+from .._checks import readonly
 from ..errors import HydrobearingError
 from .bearings import CoefficientTable
 from .spec import RotorSpec
+
+#: Lateral dofs of a ROSS 2.x node (x, y, z, α, β, θ): x, y, α, β.
+LATERAL_DOFS = (0, 1, 3, 4)
 
 #: Name of the ROSS material built from [shaft] material (ROSS refuses spaces in names).
 MATERIAL_NAME = "hydrobearing_shaft"
@@ -102,3 +110,108 @@ def build_rotor(spec: RotorSpec, tables: Sequence[CoefficientTable]) -> Any:
         bearing_element(b.node, t, f"bearing{k}") for k, (b, t) in enumerate(zip(spec.bearings, tables, strict=True))
     ]
     return rs.Rotor(shaft_elements(spec), disk_elements(spec), bearings)
+
+
+@dataclass(frozen=True, eq=False)
+class RotorMatrices:
+    """ROSS's matrices of the rotor *without* its bearings, on the lateral dofs (x, y, α, β per node).
+
+    Built once per rotor by :func:`rotor_matrices`. ROSS forms a rotor's matrices as these plus each
+    bearing's 2×2 K(Ω) and C(Ω) at its node's x, y (``Rotor.K``, ``Rotor.C``), and its state matrix as
+    ``[[0, I], [−M⁻¹K, −M⁻¹(C + Ω G)]]`` (``Rotor.A``); :meth:`with_bearings` does the same sums on these
+    matrices, so a stochastic study builds ROSS's shaft and disks once instead of once per sample (a
+    ``ross.Rotor`` build cost 0.2 s of the rig's 0.9 s per rotor). The bearing elements stay ROSS's own,
+    so their interpolation between the coefficient speeds is ROSS's. The axial and torsional dofs of ROSS
+    2.x elements are uncoupled from the lateral ones in every element matrix (checked when built), so the
+    lateral eigenproblem holds exactly the lateral modes, and its size is 2/3 of ROSS's (tested against
+    ``Rotor.A``).
+
+    mass_inverse : 1/kg (and 1/(kg m²)); stiffness : N/m; damping : N s/m; gyroscopic : kg m² (× Ω)
+    bearing_dofs : the (x, y) rows of each bearing, in [[bearings]] order
+    """
+
+    mass_inverse: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+    gyroscopic: np.ndarray
+    bearing_dofs: tuple[tuple[int, int], ...]
+    nodes: tuple[int, ...]
+
+    @property
+    def ndof(self) -> int:
+        return self.stiffness.shape[0]
+
+    def with_bearings(self, spec: RotorSpec, tables: Sequence[CoefficientTable]) -> LateralRotor:
+        """The rotor with one coefficient table per bearing (ROSS ``BearingElement``s)."""
+        elements = tuple(
+            bearing_element(b.node, t, f"bearing{k}")
+            for k, (b, t) in enumerate(zip(spec.bearings, tables, strict=True))
+        )
+        return LateralRotor(self, elements)
+
+
+@dataclass(frozen=True, eq=False)
+class LateralRotor:
+    """A rotor for :func:`~hydrobearing.rotor.modal.modes_at`: ``A(speed)``, ``ndof``, ``number_dof`` as
+    a ``ross.Rotor`` has them, on the lateral dofs of :class:`RotorMatrices`."""
+
+    matrices: RotorMatrices
+    bearings: tuple[Any, ...]
+    number_dof: int = len(LATERAL_DOFS)
+
+    @property
+    def ndof(self) -> int:
+        return self.matrices.ndof
+
+    def A(self, speed: float = 0.0) -> np.ndarray:
+        """State matrix at ``speed`` (rad/s), as ``ross.Rotor.A`` forms it."""
+        m = self.matrices
+        k = m.stiffness.copy()
+        c = m.damping + speed * m.gyroscopic
+        for element, dofs in zip(self.bearings, m.bearing_dofs, strict=True):
+            rows = np.ix_(dofs, dofs)
+            k[rows] += element.K(speed)[:2, :2]
+            c[rows] += element.C(speed)[:2, :2]
+        n = m.ndof
+        a = np.zeros((2 * n, 2 * n))
+        a[:n, n:] = np.eye(n)
+        a[n:, :n] = -m.mass_inverse @ k
+        a[n:, n:] = -m.mass_inverse @ c
+        return a
+
+
+def rotor_matrices(spec: RotorSpec) -> RotorMatrices:
+    """ROSS's mass, stiffness, damping and gyroscopic matrices of ``spec`` without bearings, lateral dofs.
+
+    Raises
+    ------
+    HydrobearingError
+        ROSS couples lateral and axial/torsional dofs in some element (then this reduction does not hold).
+    """
+    from .bearings import fixed_coefficients
+
+    zero = fixed_coefficients(np.zeros((2, 2)), np.zeros((2, 2)), np.asarray(spec.analysis.speeds[:2]))
+    rotor = build_rotor(spec, [zero] * len(spec.bearings))
+    nd = rotor.number_dof
+    lateral = np.array([i for i in range(rotor.ndof) if i % nd in LATERAL_DOFS]) if nd == 6 else np.arange(rotor.ndof)
+    other = np.setdiff1d(np.arange(rotor.ndof), lateral)
+    full = {"mass": rotor.M(0.0), "stiffness": rotor.K(0.0), "damping": rotor.C(0.0), "gyroscopic": rotor.G()}
+    for name, matrix in full.items():
+        if other.size and np.abs(matrix[np.ix_(lateral, other)]).max() > 0.0:
+            raise HydrobearingError(f"ROSS couples lateral and axial/torsional dofs in the {name} matrix")
+    lat = {name: matrix[np.ix_(lateral, lateral)] for name, matrix in full.items()}
+    position = {int(g): i for i, g in enumerate(lateral)}
+    # ROSS may reorder its bearing elements: find each [[bearings]] entry by the tag build_rotor gave it.
+    by_tag = {e.tag: e for e in rotor.bearing_elements}
+    elements = [by_tag[f"bearing{k}"] for k in range(len(spec.bearings))]
+    dofs = tuple(
+        (position[e.dof_global_index[f"x_{e.n}"]], position[e.dof_global_index[f"y_{e.n}"]]) for e in elements
+    )
+    return RotorMatrices(
+        mass_inverse=readonly(la.inv(lat["mass"])),
+        stiffness=readonly(lat["stiffness"]),
+        damping=readonly(lat["damping"]),
+        gyroscopic=readonly(lat["gyroscopic"]),
+        bearing_dofs=dofs,
+        nodes=tuple(int(e.n) for e in elements),
+    )

@@ -1,9 +1,11 @@
 """Stochastic rotordynamics: each Monte Carlo sample's bearings in the rotor, through ROSS.
 
 For every sample (the first ``rotor.n_samples``), each hydrodynamic bearing of the rotor file gets the
-sample's uncertain inputs (the same draw for every bearing) and its load (the case's, or the rotor's weight
+sample's uncertain inputs (the same draw for every bearing, except the ``rotor.independent`` ones: see
+uq/rotor_spec.py) and its load (the case's, or the rotor's weight
 share), K and C come at every analysis speed from the study's surrogate — one ``predict`` call for all
-samples and speeds — or, on request, from the solver; ROSS then gives the Campbell table of that rotor.
+samples and speeds — or, on request, from the solver; ROSS's shaft and disk matrices, built once per
+study, with each sample's bearings then give the Campbell table of that rotor (rotor/model.py).
 Recorded per sample: the smallest log decrement of the kept modes at the running speed, the first critical
 speeds (a forward mode on the 1× line) and the stability threshold (the smallest log decrement through
 zero). Reported: their statistics with CLT intervals, and with Wilson intervals P(min log dec < 0) and
@@ -28,10 +30,12 @@ from ..datasets.spec import INPUT_PATHS
 from ..errors import HydrobearingError, InvalidParameterError
 from ..rotor.analysis import API684_MARGIN, bearing_cases, rotor_verdict
 from ..rotor.bearings import fixed_coefficients, predict_coefficients, solve_coefficients
+from ..rotor.model import rotor_matrices
 from ..rotor.spec import RotorSpec
 from ..rotor.weight import weight_share
 from .montecarlo import OutputStatistics, Probability, event_probability, output_statistics
 from .rotor_spec import RotorStudySpec
+from .sampling import physical_inputs
 
 #: Critical speeds recorded per sample (the lowest ones in the speed range).
 N_CRITICAL = 2
@@ -94,6 +98,19 @@ def _overrides(samples: pd.DataFrame) -> pd.DataFrame:
     return samples[[c for c in samples.columns if c in INPUT_PATHS]].reset_index(drop=True)
 
 
+def bearing_samples(spec: Any, samples: pd.DataFrame, k: int) -> pd.DataFrame:
+    """The samples bearing ``k`` of the rotor sees: the study's, with each ``rotor.independent`` input
+    taken from a permutation of the samples of its own (seeded by the study's seed and ``k``) for k ≥ 1."""
+    names = spec.rotor.independent
+    if k == 0 or not names:
+        return samples
+    perm = np.random.default_rng([spec.seed, k]).permutation(len(samples))
+    out = samples.copy()
+    for name in names:
+        out[name] = samples[name].to_numpy()[perm]
+    return out
+
+
 def _progress(total: int, enabled: bool):
     try:
         from tqdm import tqdm
@@ -122,11 +139,16 @@ def run_rotor_study(
         raise InvalidParameterError("rotor.evaluator = 'surrogate' needs a surrogate [evaluator] in the UQ spec")
     allow_outside = bool(getattr(evaluator, "allow_outside", False))
     speeds = rotor.analysis.speeds
-    overrides = _overrides(samples)
+    per_bearing = [bearing_samples(spec, samples, k) for k in range(len(rotor.bearings))]
+    overrides = [_overrides(physical_inputs(spec, s)) for s in per_bearing]
     notes = []
-    extra = [c for c in samples.columns if c not in overrides.columns]
+    extra = [c for c in physical_inputs(spec, samples).columns if c not in overrides[0].columns]
     if extra:
         notes.append(f"rotor level: inputs {', '.join(extra)} do not reach the rotor's bearings")
+    if study.independent:
+        notes.append(
+            f"rotor level: {', '.join(study.independent)} drawn for each bearing on its own; the others shared"
+        )
 
     t0 = time.perf_counter()
     shares = weight_share(rotor)
@@ -134,16 +156,16 @@ def run_rotor_study(
     # tables[k][j]: bearing k, sample j (None where the sample failed).
     tables: list[list[Any]] = []
     reasons = [""] * n
-    for b, bc in zip(rotor.bearings, cases, strict=True):
+    for b, bc, frame in zip(rotor.bearings, cases, overrides, strict=True):
         if bc is None:
             tables.append([fixed_coefficients(b.stiffness, b.damping, speeds)] * n)
         elif kind == "surrogate":
-            tables.append(predict_coefficients(predictor, bc, speeds, overrides, allow_outside=allow_outside))
+            tables.append(predict_coefficients(predictor, bc, speeds, frame, allow_outside=allow_outside))
         else:
             column = []
             for j in range(n):
                 try:
-                    column.append(solve_coefficients(bc, speeds, overrides.iloc[j].to_dict()))
+                    column.append(solve_coefficients(bc, speeds, frame.iloc[j].to_dict()))
                 except HydrobearingError as exc:
                     column.append(None)
                     reasons[j] = reasons[j] or f"bearing at node {b.node}: {exc}"
@@ -161,7 +183,9 @@ def run_rotor_study(
     t_bearings = time.perf_counter() - t0
 
     t1 = time.perf_counter()
-    nominal = rotor_verdict(rotor, nominal_tables)
+    # ROSS's shaft and disk matrices once for the study; each sample adds its bearings (rotor/model.py).
+    matrices = rotor_matrices(rotor)
+    nominal = rotor_verdict(rotor, nominal_tables, matrices=matrices)
     min_ld = np.full(n, np.nan)
     crit = np.full((n, N_CRITICAL), np.nan)
     threshold = np.full(n, np.nan)
@@ -173,7 +197,7 @@ def run_rotor_study(
     for j in range(n):
         if not reasons[j]:
             try:
-                v = rotor_verdict(rotor, [t[j] for t in tables])
+                v = rotor_verdict(rotor, [t[j] for t in tables], matrices=matrices)
                 min_ld[j] = float(v.running.log_decrement.min())
                 cs = v.critical_speeds
                 crit[j, : min(N_CRITICAL, len(cs))] = cs[:N_CRITICAL]
@@ -196,6 +220,9 @@ def run_rotor_study(
     per["threshold_speed"] = threshold
     per["critical_within_margin"] = near
     per["unstable_below_range"] = below
+    for k, frame in enumerate(per_bearing):
+        for name in study.independent:
+            per[f"{name}_bearing{k}"] = frame[name].to_numpy()
     per["failed"] = failed
     per["reason"] = reasons
     ok = ~failed

@@ -7,10 +7,17 @@
     running_speed = 261.8        # rad/s: min log decrement here; API 684 margin around it
     evaluator = "surrogate"      # surrogate (default with a surrogate [evaluator]) | solver
     n_samples = 1024             # the first samples of the study that go through the rotor (default: all)
+    independent = ["clearance"]  # inputs drawn for each bearing on its own (default: none)
 
-Every hydrodynamic bearing of the rotor takes the sample's values of the uncertain inputs (the same values
-for every bearing: one tolerance draw per machine) and the load of its case, or the rotor's weight share;
-``speed`` and ``load`` are set by the rotor, so they cannot be uncertain parameters of a rotor study.
+Every hydrodynamic bearing of the rotor takes the sample's values of the uncertain inputs and the load of
+its case, or the rotor's weight share; ``speed`` and ``load`` are set by the rotor, so they cannot be
+uncertain parameters of a rotor study. By default every bearing shares the sample's values (one draw per
+machine: one oil temperature, one batch of shells). An input named in ``independent`` is drawn for each
+bearing on its own — a clearance or preload machined separately per bearing: bearing 0 takes the sample's
+value, bearing k ≥ 1 the value of the same input in a random permutation of the study's samples (seeded
+from ``seed``), so each bearing keeps the input's sampled distribution and the bearings are independent
+of one another (exactly for Monte Carlo samples; for Sobol' or LHS designs the pairing across bearings is
+random, the marginals stay the design's).
 """
 
 from __future__ import annotations
@@ -23,7 +30,7 @@ from typing import Any
 from .._checks import check_choice, check_int, check_keys, check_positive, check_range
 from ..errors import InvalidParameterError
 
-ROTOR_KEYS = ("file", "running_speed", "evaluator", "n_samples")
+ROTOR_KEYS = ("file", "running_speed", "evaluator", "n_samples", "independent")
 ROTOR_EVALUATORS = ("surrogate", "solver")
 #: Inputs the rotor sets itself (the analysis speeds, the weight share or the case's load).
 ROTOR_SET_INPUTS = ("speed", "load")
@@ -37,6 +44,7 @@ class RotorStudySpec:
     running_speed: float
     evaluator: str | None = None
     n_samples: int | None = None
+    independent: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if isinstance(self.running_speed, bool) or not isinstance(self.running_speed, (int, float)):
@@ -48,6 +56,11 @@ class RotorStudySpec:
             check_choice("rotor.evaluator", self.evaluator, ROTOR_EVALUATORS)
         if self.n_samples is not None:
             check_int("rotor.n_samples", self.n_samples, 2)
+        if isinstance(self.independent, str) or not all(isinstance(n, str) for n in self.independent):
+            raise InvalidParameterError(
+                f"rotor.independent must be a list of parameter names; got {self.independent!r}"
+            )
+        object.__setattr__(self, "independent", tuple(self.independent))
 
     def rotor(self) -> Any:
         """The rotor file as a :class:`~hydrobearing.rotor.RotorSpec`, with this running speed."""
@@ -82,6 +95,7 @@ def rotor_study_from_table(table: Any, base_dir: str | Path | None) -> RotorStud
         running_speed=table["running_speed"],
         evaluator=table.get("evaluator"),
         n_samples=table.get("n_samples"),
+        independent=table.get("independent", ()),
     )
     study.rotor()
     return study

@@ -403,6 +403,11 @@ class UQSpec:
                     f"parameters {', '.join(set_by_rotor)} cannot be uncertain in a [rotor] study: the rotor "
                     "sets the speed (its analysis speeds) and the load (its weight share or the case's)"
                 )
+            for n in self.rotor.independent:
+                if n not in names:
+                    raise InvalidParameterError(
+                        f"rotor.independent must name parameters of the study ({', '.join(names)}); got {n!r}"
+                    )
             if self.rotor.n_samples is not None and self.rotor.n_samples > self.n_samples:
                 raise InvalidParameterError(
                     f"rotor.n_samples must be <= n_samples = {self.n_samples}; got {self.rotor.n_samples}"
