@@ -204,9 +204,7 @@ def rotor_matrices(spec: RotorSpec) -> RotorMatrices:
     # ROSS may reorder its bearing elements: find each [[bearings]] entry by the tag build_rotor gave it.
     by_tag = {e.tag: e for e in rotor.bearing_elements}
     elements = [by_tag[f"bearing{k}"] for k in range(len(spec.bearings))]
-    dofs = tuple(
-        (position[e.dof_global_index[f"x_{e.n}"]], position[e.dof_global_index[f"y_{e.n}"]]) for e in elements
-    )
+    dofs = tuple((position[e.dof_global_index[f"x_{e.n}"]], position[e.dof_global_index[f"y_{e.n}"]]) for e in elements)
     return RotorMatrices(
         mass_inverse=readonly(la.inv(lat["mass"])),
         stiffness=readonly(lat["stiffness"]),
