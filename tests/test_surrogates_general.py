@@ -315,3 +315,29 @@ def test_surrogate_monte_carlo_agrees_with_solver_monte_carlo(model):
     assert np.all(mean_gap <= half.mean(axis=0)), dict(zip(names, mean_gap / half.mean(axis=0), strict=True))
     share = by_surrogate.surrogate_error_share()
     assert set(names) <= set(share.index) and np.all(share[names] >= 0)
+
+
+def test_uq_report_shows_the_surrogate_error_share(model, tmp_path):
+    """The UQ report of a surrogate study gives, per output, mean(σ²)/var: the spread its own error explains."""
+    import json
+    from pathlib import Path
+
+    import pandas as pd
+
+    from hydrobearing import uq
+
+    spec = uq.load_spec(Path(__file__).resolve().parents[1] / "uq" / "general-tolerances.toml")
+    spec = uq.spec_from_dict({**spec.source, "n_samples": 64, "sobol": {"enabled": False}})
+    result = uq.run_uq(spec, predictor=model, outdir=tmp_path)
+    share = result.evaluation.surrogate_error_share()
+    table = pd.read_csv(tmp_path / "statistics.csv").set_index("name")
+    for name in ("eccentricity_ratio", "kxx", "cyy"):
+        # Independent arithmetic on the saved samples and error bars.
+        assert table.loc[name, "surrogate_error_share"] == pytest.approx(share[name], rel=1e-9)
+        sigma = result.evaluation.uncertainty[f"{name}_std"].to_numpy()
+        values = result.evaluation.outputs[name].to_numpy()
+        assert share[name] == pytest.approx(np.mean(sigma**2) / np.var(values), rel=1e-9)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["surrogate_error_share"]["kxx"] == pytest.approx(share["kxx"], rel=1e-9)
+    report = (tmp_path / "report.md").read_text()
+    assert "surrogate_error_share" in report and "mean(σ_surrogate²) / var(output)" in report

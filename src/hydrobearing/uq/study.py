@@ -65,7 +65,13 @@ class UQResult:
         return ~self.evaluation.failed
 
     def statistics_table(self) -> pd.DataFrame:
-        return pd.DataFrame([s.to_dict() for s in self.statistics])
+        """One row per output; with a surrogate that carries error bars, ``surrogate_error_share`` =
+        mean(σ_surrogate²) / var(output), the share of the output's spread its own error could explain."""
+        table = pd.DataFrame([s.to_dict() for s in self.statistics])
+        share = self.evaluation.surrogate_error_share()
+        if share is not None and len(table):
+            table["surrogate_error_share"] = [float(share.get(n, np.nan)) for n in table["name"]]
+        return table
 
     def probabilities_table(self) -> pd.DataFrame:
         return pd.DataFrame([p.to_dict() for p in self.probabilities])
@@ -91,6 +97,7 @@ class UQResult:
             "timings_s": dict(self.timings),
             "notes": list(self.notes),
             "run_id": self.run_id,
+            "surrogate_error_share": None if (share := ev.surrogate_error_share()) is None else share.to_dict(),
         }
 
 
@@ -435,10 +442,21 @@ def write_report(result: UQResult, outdir: str | Path) -> dict[str, Path]:
     conf = round(100 * result.spec.confidence)
     lines += ["", f"## Statistics (CLT {conf} % intervals)", ""]
     cols = ["name", "mean", "mean_ci_low", "mean_ci_high", "std", "std_ci_low", "std_ci_high", "cov"]
-    shown = stats[[*cols, "q05", "q50", "q95"]].copy()
+    share = ["surrogate_error_share"] if "surrogate_error_share" in stats else []
+    shown = stats[[*cols, "q05", "q50", "q95", *share]].copy()
     # SI values, as in statistics.csv: the unit beside each name (the main job's report shows engineering units).
     shown.insert(1, "unit (SI)", [_si_unit(n) for n in shown["name"]])
     lines.append(markdown_table(shown))
+    if share:
+        lines += [
+            "",
+            "surrogate_error_share = mean(σ_surrogate²) / var(output): the share of each output's spread that "
+            "the surrogate's own error could explain. Near or above 1 the study does not resolve that output; "
+            'check it with the solver (evaluator.kind = "solver").',
+        ]
+        weak = [n for n, v in zip(stats["name"], stats["surrogate_error_share"], strict=True) if v >= 0.25]
+        if weak:
+            lines.append(f"- outputs whose spread the surrogate's error could explain by ≥ 25 %: {', '.join(weak)}")
     if len(probs):
         lines += ["", f"## Threshold probabilities (Wilson {conf} % intervals)", ""]
         lines.append(markdown_table(probs[["name", "description", "count", "n", "probability", "ci_low", "ci_high"]]))
