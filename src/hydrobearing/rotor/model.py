@@ -170,14 +170,22 @@ class LateralRotor:
         c = m.damping + speed * m.gyroscopic
         for element, dofs in zip(self.bearings, m.bearing_dofs, strict=True):
             rows = np.ix_(dofs, dofs)
-            k[rows] += element.K(speed)[:2, :2]
-            c[rows] += element.C(speed)[:2, :2]
+            k[rows] += _lateral_block(element, "k", speed)
+            c[rows] += _lateral_block(element, "c", speed)
         n = m.ndof
         a = np.zeros((2 * n, 2 * n))
         a[:n, n:] = np.eye(n)
         a[n:, :n] = -m.mass_inverse @ k
         a[n:, n:] = -m.mass_inverse @ c
         return a
+
+
+def _lateral_block(element: Any, kind: str, speed: float) -> np.ndarray:
+    """[[·xx, ·xy], [·yx, ·yy]] of a ``ross.BearingElement`` at ``speed``, from the interpolants its ``K``
+    and ``C`` read (calling them directly skips their unit-checking wrapper: 1 ms a call, a fifth of a
+    rig rotor's modal analysis per speed)."""
+    f = [getattr(element, f"{kind}{ij}_interpolated") for ij in ("xx", "xy", "yx", "yy")]
+    return np.array([[f[0](speed), f[1](speed)], [f[2](speed), f[3](speed)]], dtype=float)
 
 
 def rotor_matrices(spec: RotorSpec) -> RotorMatrices:
