@@ -3,8 +3,10 @@ study through a surrogate, with the cost split between bearing evaluation and RO
 
     python benchmarks/rotor.py --model models/rig/pce [--n-samples 1024] [--out report/rotor-bench]
 
-The rig is src/hydrobearing/examples/rig-rotor.toml (13 nodes, 6 dof each, 4 modes kept, 19 speeds); the
-study is uq/rotor-rig.toml. Prints a table and the machine's load (uptime), since the timings depend on it.
+The rig is src/hydrobearing/examples/rig-rotor.toml (13 nodes, 6 dof each in ROSS, 4 of them lateral; 4 modes
+kept, 19 speeds); the study is uq/rotor-rig.toml. A study builds ROSS's shaft and disk matrices once and adds
+each sample's bearings (rotor/model.py); the full ROSS Rotor.A path is timed beside it.
+Prints a table and the machine's load (uptime), since the timings depend on it.
 """
 
 from __future__ import annotations
@@ -31,8 +33,8 @@ def main() -> None:
     from hydrobearing.rotor import load_rotor
     from hydrobearing.rotor.analysis import bearing_cases, rotor_verdict
     from hydrobearing.rotor.bearings import predict_coefficients
-    from hydrobearing.rotor.modal import modes_at
-    from hydrobearing.rotor.model import build_rotor
+    from hydrobearing.rotor.modal import modes_at, one_blas_thread
+    from hydrobearing.rotor.model import build_rotor, rotor_matrices
     from hydrobearing.uq import load_spec, run_uq, spec_from_dict
 
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; {_uptime()}")
@@ -45,17 +47,28 @@ def main() -> None:
     tables = [predict_coefficients(predictor, c, spec.analysis.speeds)[0] for c in cases]
     t_pred = time.perf_counter() - t
     rotor = build_rotor(spec, tables)
-    times = []
-    for _ in range(args.repeat):
-        t = time.perf_counter()
-        modes_at(rotor, spec.analysis.running_speed, spec.analysis.modes)
-        times.append(time.perf_counter() - t)
+    t = time.perf_counter()
+    matrices = rotor_matrices(spec)
+    t_matrices = time.perf_counter() - t
+    lateral = matrices.with_bearings(spec, tables)
+    times, lateral_times = [], []
+    with one_blas_thread():
+        for _ in range(args.repeat):
+            t = time.perf_counter()
+            modes_at(rotor, spec.analysis.running_speed, spec.analysis.modes)
+            times.append(time.perf_counter() - t)
+            t = time.perf_counter()
+            modes_at(lateral, spec.analysis.running_speed, spec.analysis.modes)
+            lateral_times.append(time.perf_counter() - t)
     t = time.perf_counter()
     build_rotor(spec, tables)
     t_build = time.perf_counter() - t
-    t = time.perf_counter()
-    verdict = rotor_verdict(spec, tables)
-    t_campbell = time.perf_counter() - t
+    campbell_times = []
+    for _ in range(args.repeat):
+        t = time.perf_counter()
+        verdict = rotor_verdict(spec, tables, matrices=matrices)
+        campbell_times.append(time.perf_counter() - t)
+    t_campbell = min(campbell_times)
 
     data = dict(load_spec(ROOT / "uq" / "rotor-rig.toml").source)
     data["case"] = str(ROOT / "datasets" / "rig.toml")
@@ -71,13 +84,19 @@ def main() -> None:
     n = len(r.per_sample)
     rows = [
         ("bearing coefficients, 2 bearings x 19 speeds (surrogate)", t_pred, ""),
-        ("ROSS rotor build", t_build, ""),
+        ("one ROSS Rotor build (a rotor's full model)", t_build, "not done per sample any more"),
+        ("ROSS's shaft and disk matrices, once per study", t_matrices, "a Rotor build + lateral blocks"),
         (
-            "one modal analysis (4 lateral modes, dense eig)",
+            "one modal analysis, ROSS's Rotor.A (156 x 156, dense eig)",
             min(times),
             f"median {sorted(times)[len(times) // 2]:.3g} s",
         ),
-        ("Campbell table: 19 speeds + running speed", t_campbell, f"threshold {verdict.threshold}"),
+        (
+            "one modal analysis, lateral dofs (104 x 104, dense eig)",
+            min(lateral_times),
+            f"median {sorted(lateral_times)[len(lateral_times) // 2]:.3g} s",
+        ),
+        ("one rotor: 19 speeds + running speed", t_campbell, f"threshold {verdict.threshold}"),
         (f"stochastic study, {n} rotors: total", t_study, f"{t_study / n * 1e3:.1f} ms per rotor"),
         (
             "  of which bearing evaluation (all samples)",
@@ -85,7 +104,7 @@ def main() -> None:
             f"{100 * r.timings['bearings'] / r.timings['total']:.2f} %",
         ),
         (
-            "  of which ROSS (builds + modal analyses)",
+            "  of which ROSS (matrices once + modal analyses)",
             r.timings["ross"],
             f"{100 * r.timings['ross'] / r.timings['total']:.2f} %",
         ),

@@ -84,6 +84,19 @@ def test_json_has_the_issue_keys(rotor_file, capsys):
     for c, j in zip(d["critical_speeds"], d["critical_speed_modes"], strict=True):
         wd = np.interp(c, d["speeds"], np.asarray(d["natural_frequencies"])[:, j])
         assert abs(wd - c) / c < 0.02
+    # API 684: the amplification factor π/δ at each crossing; the margin applies from AF 2.5 on.
+    assert d["critical_speeds"]
+    for ld, af, applies in zip(
+        d["critical_speed_log_decrements"],
+        d["critical_speed_amplification_factors"],
+        d["api684_margin_applies"],
+        strict=True,
+    ):
+        assert af == pytest.approx(math.pi / ld, rel=1e-12) and applies == (af >= 2.5)
+    near = [
+        m < d["api684_margin"] for m, a in zip(d["separation_margins"], d["api684_margin_applies"], strict=True) if a
+    ]
+    assert d["critical_within_api684_margin"] == any(near)
 
 
 def test_plot_writes_three_figures(rotor_file, tmp_path, capsys):

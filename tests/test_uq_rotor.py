@@ -293,3 +293,29 @@ def test_solver_evaluator_matches_the_rotor_command(tmp_path):
         assert per["min_log_decrement"].iloc[j] == pytest.approx(alone.verdict.running.log_decrement.min(), rel=1e-9)
     # The two samples differ in preload and wear, so their rotors do too.
     assert per["min_log_decrement"].iloc[0] != pytest.approx(per["min_log_decrement"].iloc[1], rel=1e-3)
+
+
+class WeaklyCoupledBearing(CrossCoupledBearing):
+    """The stand-in with a 50× smaller cross-coupling: the forward mode keeps nearly its ζ = c / (2 √(k m))."""
+
+    def predict(self, inputs: pd.DataFrame) -> pd.DataFrame:
+        out = super().predict(inputs)
+        out["kxy"] /= 50.0
+        out["kyx"] /= 50.0
+        return out
+
+
+def test_api684_margin_counts_only_modes_that_amplify(tmp_path):
+    """With weak cross-coupling the forward mode crosses 1× near ω_n = 408 rad/s with ζ ≈ c / (2 √(k m)) =
+    0.41 (log decrement ≈ 2.8, amplification factor π/δ ≈ 1.1 < 2.5): critically damped in API 684's sense,
+    so a running speed of 400 rad/s, within 15 % of it, is no separation-margin breach; with the strong
+    coupling the same crossing is lightly damped (near its onset) and is one."""
+    spec = _spec(tmp_path, n_samples=8, rotor={"file": "rotor.toml", "running_speed": 400.0})
+    weak = run_uq(spec, predictor=WeaklyCoupledBearing()).rotor
+    crit = weak.per_sample["critical_speed_1"].to_numpy()
+    assert np.all(np.abs(crit - 400.0) <= 0.15 * 400.0)
+    zeta = C / (2 * math.sqrt(K * MASS))
+    assert math.pi / (2 * math.pi * zeta / math.sqrt(1 - zeta**2)) < 2.5
+    assert {p.name: p for p in weak.probabilities}["critical_within_api684_margin"].probability == 0.0
+    strong = run_uq(spec, predictor=CrossCoupledBearing()).rotor
+    assert strong.per_sample["critical_within_margin"].any()

@@ -71,9 +71,20 @@ def format_summary(result: Any) -> str:
     ):
         lines.append(f"  mode {j + 1}: {w:10.5g} rad/s ({w * rpm:8.5g} cpm)  log dec {ld:8.4g}  {wh}")
     if d["critical_speeds"]:
-        for c, m in zip(d["critical_speeds"], d["separation_margins"], strict=True):
-            flag = "  WITHIN API 684 margin" if m < d["api684_margin"] else ""
-            lines.append(f"critical speed {c:.5g} rad/s ({c * rpm:.5g} rpm), separation {100 * m:.1f} %{flag}")
+        rows = zip(
+            d["critical_speeds"],
+            d["separation_margins"],
+            d["critical_speed_amplification_factors"],
+            d["api684_margin_applies"],
+            strict=True,
+        )
+        for c, m, af, applies in rows:
+            flag = "  WITHIN API 684 margin" if applies and m < d["api684_margin"] else ""
+            damped = "" if applies else " (critically damped: no margin needed)"
+            lines.append(
+                f"critical speed {c:.5g} rad/s ({c * rpm:.5g} rpm), amplification factor {af:.3g}{damped}, "
+                f"separation {100 * m:.1f} %{flag}"
+            )
     else:
         lines.append("no forward mode crosses the 1x line in the speed range")
     lines.append(f"stability: {d['stability']}")

@@ -9,6 +9,7 @@ mode on the 1× line) and the stability threshold (the smallest log decrement th
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -32,6 +33,7 @@ from .modal import (
     check_within,
     critical_speeds,
     modes_at,
+    needs_margin,
     one_blas_thread,
     separation_margins,
     stability_threshold,
@@ -184,6 +186,7 @@ class RotorResult:
         running = spec.analysis.running_speed
         criticals = v.critical_speeds
         margins = separation_margins(criticals, running)
+        applies = [needs_margin(c) for c in v.criticals]
         return {
             "name": spec.name,
             "rotor_mass": rotor_mass(spec),
@@ -194,6 +197,11 @@ class RotorResult:
             "critical_speeds": criticals,
             "critical_speed_modes": [c["mode"] for c in v.criticals],
             "critical_speed_log_decrements": [c["log_decrement"] for c in v.criticals],
+            # π / δ at the crossing; null where δ <= 0 (an unstable mode: unbounded amplification).
+            "critical_speed_amplification_factors": [
+                c["amplification_factor"] if math.isfinite(c["amplification_factor"]) else None for c in v.criticals
+            ],
+            "api684_margin_applies": applies,
             "stability_threshold_speed": v.threshold,
             "stability": v.stability,
             "running_speed": running,
@@ -203,7 +211,8 @@ class RotorResult:
             "min_log_decrement_running": float(v.running.log_decrement.min()),
             "separation_margins": margins,
             "api684_margin": API684_MARGIN,
-            "critical_within_api684_margin": any(m < API684_MARGIN for m in margins),
+            # API 684: only modes with an amplification factor >= 2.5 need the separation margin.
+            "critical_within_api684_margin": any(m < API684_MARGIN for m, a in zip(margins, applies, strict=True) if a),
             "bearings": [b.to_dict() for b in self.bearings],
             "coefficient_names": list(COEFFICIENT_KEYS),
             "timings_s": dict(self.timings),

@@ -172,9 +172,10 @@ def campbell(rotor: Any, speeds: Sequence[float], modes: int) -> Campbell:
 def critical_speeds(table: Campbell) -> list[dict[str, Any]]:
     """Where a forward mode crosses the 1× line: wd_j(Ω) = Ω, linear between analysis speeds.
 
-    Modes are followed by their rank (j-th lowest damped frequency). A crossing counts when the mode is
-    forward at either end of the interval. Returns, sorted by speed, ``{"speed": rad/s, "mode": j,
-    "log_decrement": at the crossing}``.
+    Modes are followed by their rank (j-th lowest damped frequency): the j-th lowest of continuous curves is
+    continuous, so each crossing of a rank curve is a crossing of some mode, whichever mode holds that rank
+    there. A crossing counts when the mode is forward at either end of the interval. Returns, sorted by
+    speed, ``{"speed": rad/s, "mode": j, "log_decrement": at the crossing, "amplification_factor": π / δ}``.
     """
     s, wd, ld = table.speeds, table.damped, table.log_decrement
     found = []
@@ -186,11 +187,13 @@ def critical_speeds(table: Campbell) -> list[dict[str, Any]]:
                 if not forward:
                     continue
                 t = f[i] / (f[i] - f[i + 1])
+                log_dec = float(ld[i, j] + t * (ld[i + 1, j] - ld[i, j]))
                 found.append(
                     {
                         "speed": float(s[i] + t * (s[i + 1] - s[i])),
                         "mode": j,
-                        "log_decrement": float(ld[i, j] + t * (ld[i + 1, j] - ld[i, j])),
+                        "log_decrement": log_dec,
+                        "amplification_factor": amplification_factor(log_dec),
                     }
                 )
     return sorted(found, key=lambda c: c["speed"])
@@ -211,6 +214,22 @@ def stability_threshold(table: Campbell) -> tuple[float | None, str]:
             speed = float(s[i] + t * (s[i + 1] - s[i]))
             return speed, f"threshold at {speed:.6g} rad/s ({speed * 30.0 / math.pi:.6g} rpm)"
     return None, f"stable over {s[0]:g}…{s[-1]:g} rad/s (every kept mode has a positive log decrement)"
+
+
+#: API 684: a mode whose amplification factor is below 2.5 is critically damped and needs no separation margin.
+API684_MIN_AMPLIFICATION = 2.5
+
+
+def amplification_factor(log_decrement: float) -> float:
+    """AF ≈ π / δ, the peak response amplification of a mode with log decrement δ (API 684's estimate for
+    light damping); infinite for δ ≤ 0."""
+    return math.pi / log_decrement if log_decrement > 0 else math.inf
+
+
+def needs_margin(critical: dict[str, Any]) -> bool:
+    """Whether a critical speed (from :func:`critical_speeds`) is one API 684's separation margin applies to:
+    amplification factor ≥ 2.5."""
+    return critical["amplification_factor"] >= API684_MIN_AMPLIFICATION
 
 
 def separation_margins(criticals: Sequence[float], running_speed: float) -> list[float]:

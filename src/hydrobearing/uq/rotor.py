@@ -9,7 +9,8 @@ study, with each sample's bearings then give the Campbell table of that rotor (r
 Recorded per sample: the smallest log decrement of the kept modes at the running speed, the first critical
 speeds (a forward mode on the 1× line) and the stability threshold (the smallest log decrement through
 zero). Reported: their statistics with CLT intervals, and with Wilson intervals P(min log dec < 0) and
-P(a critical speed within ±15 % of the running speed, API 684's separation margin), and a Campbell
+P(a critical speed within ±15 % of the running speed, API 684's separation margin, counting as API 684
+does only the modes with an amplification factor π/δ ≥ 2.5), and a Campbell
 diagram of the nominal rotor over the sampled 5–95 % band.
 """
 
@@ -30,6 +31,7 @@ from ..datasets.spec import INPUT_PATHS
 from ..errors import HydrobearingError, InvalidParameterError
 from ..rotor.analysis import API684_MARGIN, bearing_cases, rotor_verdict
 from ..rotor.bearings import fixed_coefficients, predict_coefficients, solve_coefficients
+from ..rotor.modal import API684_MIN_AMPLIFICATION, needs_margin
 from ..rotor.model import rotor_matrices
 from ..rotor.spec import RotorSpec
 from ..rotor.weight import weight_share
@@ -201,7 +203,9 @@ def run_rotor_study(
                 min_ld[j] = float(v.running.log_decrement.min())
                 cs = v.critical_speeds
                 crit[j, : min(N_CRITICAL, len(cs))] = cs[:N_CRITICAL]
-                near[j] = any(abs(c - running) <= API684_MARGIN * running for c in cs)
+                near[j] = any(
+                    abs(c["speed"] - running) <= API684_MARGIN * running for c in v.criticals if needs_margin(c)
+                )
                 threshold[j] = np.nan if v.threshold is None else v.threshold
                 damped[j] = v.campbell.damped
                 below[j] = v.threshold is None and v.campbell.min_log_decrement[0] < 0
@@ -259,7 +263,8 @@ def run_rotor_study(
             "critical_within_api684_margin",
             near,
             ok,
-            description=f"a critical speed within ±{100 * API684_MARGIN:.0f} % of {running:g} rad/s (API 684)",
+            description=f"a critical speed (amplification factor >= {API684_MIN_AMPLIFICATION:g}) within "
+            f"±{100 * API684_MARGIN:.0f} % of {running:g} rad/s (API 684)",
             confidence=confidence,
         ),
         event_probability(
