@@ -7,7 +7,10 @@ import numpy as np
 import pytest
 
 from hydrobearing.errors import InvalidParameterError
+from hydrobearing.geometry.rotor import RotorState
 from hydrobearing.reynolds import film
+from hydrobearing.reynolds.assembly import face_coefficient_derivatives, face_coefficients
+from hydrobearing.studies.sweep import paper_case
 
 # The double evaluation starts from the same two floats r_o, r_i as the 60-digit reference, so the only
 # errors are its own roundings: h = r_o - r_i is exact, u = h / (r_o + r_i) is rounded twice, and C1, C2
@@ -202,3 +205,63 @@ def test_invalid_model_raises():
         film.film_coefficients(0.0501, 0.05, MU, model="thin")
     with pytest.raises(InvalidParameterError, match="model"):
         film.couette_coefficient(0.0501, 0.05, SPEED, model="Curved")
+
+
+# ---- the analytic derivative in the rotor surface (used by the linearized problems) ----
+DERIVATIVE_H_OVER_R = (1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 0.9, 2.0)  # 0.9 and 2.0: beyond the series range of D and E
+
+
+def _exact_derivative(r_o: float, r_i: float) -> np.ndarray:
+    """d(C0, C1, C2)/dr_i of the printed formulas, 60 digits (r_o, r_i the same floats as the double evaluation)."""
+    with mpmath.workdps(60):
+        ro, mu, u = mpmath.mpf(r_o), mpmath.mpf(MU), mpmath.mpf(SPEED)
+
+        def part(k):
+            return mpmath.diff(lambda x: _printed_formulas(ro, x, mu, u)[k], mpmath.mpf(r_i))
+
+        c1, c2, c0 = (part(k) for k in range(3))
+        return np.array([float(c0), float(c1), float(c2)])
+
+
+@pytest.mark.parametrize("r_i", (0.015, 0.2))
+def test_curved_derivative_matches_high_precision(r_i):
+    """Analytic ∂C/∂r_i equals the 60-digit derivative of the printed formulas to a few units in the last place,
+    from thick films to h/R = 1e-6 (the series and the closed-form branches of D and E)."""
+    for t in DERIVATIVE_H_OVER_R:
+        r_o = r_i * (1.0 + t)
+        got = np.array(film.reynolds_coefficients_derivative(r_o, r_i, MU, SPEED))
+        ref = _exact_derivative(r_o, r_i)
+        assert np.abs(got / ref - 1.0).max() < 1e-12, (t, got, ref)
+
+
+@pytest.mark.parametrize("model", film.FILM_MODELS)
+def test_derivative_matches_central_difference(model):
+    """Both models: the analytic derivative against a central difference of reynolds_coefficients in r_i
+    (step 1e-6 h: truncation ~1e-12, rounding ~1e-16 R / δ relative)."""
+    r_i = 0.015
+    h = r_i * np.array([3e-3, 6e-3, 1.2e-2])
+    r_o = r_i + h
+    step = 1e-6 * h
+    plus = np.array(film.reynolds_coefficients(r_o, r_i + step, MU, SPEED, model))
+    minus = np.array(film.reynolds_coefficients(r_o, r_i - step, MU, SPEED, model))
+    fd = (plus - minus) / (2 * step)
+    got = np.array(film.reynolds_coefficients_derivative(r_o, np.full_like(r_o, r_i), MU, SPEED, model))
+    assert np.abs(got / fd - 1.0).max() < 1e-6
+
+
+@pytest.mark.parametrize("cavitation", ("gumbel", "reynolds"))
+def test_face_derivatives_match_shifted_faces(cavitation):
+    """face_coefficient_derivatives (per unit ΔR_θ) against a central difference of face_coefficients with the
+    rotor surface shifted by ±δ at every face, on the paper's elliptical case."""
+    case = paper_case("elliptical", preload=0.4, cavitation=cavitation)
+    problem, state = case.problem, RotorState(20e-6, -25e-6)
+    grid = problem.grid
+    delta = 1e-5 * problem.bearing.clearance
+    shift = (np.full(grid.shape, delta), np.full((grid.n_theta, grid.n_z - 1), delta))
+    plus = face_coefficients(problem, state, case.speed, rotor_shift=shift)
+    minus = face_coefficients(problem, state, case.speed, rotor_shift=(-shift[0], -shift[1]))
+    got = face_coefficient_derivatives(problem, state, case.speed)
+    for name in ("g_theta", "g_z", "c0"):
+        fd = (getattr(plus, name) - getattr(minus, name)) / (2 * delta)
+        a = getattr(got, name)
+        assert np.abs(a - fd).max() <= 1e-7 * np.abs(fd).max(), name

@@ -25,7 +25,7 @@ import scipy.sparse as sp
 from ..errors import ContactError
 from ..geometry.bearing import Bearing
 from ..geometry.rotor import RotorState, rotor_surface, rotor_surface_from_trig
-from .film import reynolds_coefficients
+from .film import reynolds_coefficients, reynolds_coefficients_derivative
 from .grid import Grid
 from .problem import FilmProblem
 
@@ -157,6 +157,25 @@ def face_coefficients(
     # (ghost-point condition, :class:`~hydrobearing.reynolds.problem.StencilPattern`).
     pat = problem.pattern
     return FaceCoefficients(-c1 / grid.dtheta**2 * pat.theta_scale, -c2 / grid.dz**2 * pat.z_scale, c0, ri_t)
+
+
+def face_coefficient_derivatives(problem: FilmProblem, state: RotorState, speed: float) -> FaceCoefficients:
+    """∂(face coefficients)/∂R_θ per unit change of the rotor surface at each face (stator fixed), analytic
+    (:func:`~hydrobearing.reynolds.film.reynolds_coefficients_derivative`): multiplied by ∂R_θ/∂q_k at the faces
+    it gives the derivative of :func:`face_coefficients` along q_k (``rotor`` holds ∂R_θ/∂R_θ = 1). Raises
+    ContactError if h ≤ 0."""
+    grid, fluid, options = problem.grid, problem.fluid, problem.options
+    ro_t, ri_t = grid_surfaces(problem, state, "theta_face")
+    ro_z, ri_z = grid_surfaces(problem, state, "z_face")
+    _check_film(ro_t - ri_t, grid.theta_half, grid.z, "face")
+    _check_film(ro_z - ri_z, grid.theta, grid.z_half, "face")
+    surface_speed = speed * problem.bearing.rotor_radius
+    dc0, dc1, _ = reynolds_coefficients_derivative(ro_t, ri_t, fluid.viscosity, surface_speed, options.film)
+    _, _, dc2 = reynolds_coefficients_derivative(ro_z, ri_z, fluid.viscosity, 0.0, options.film)
+    pat = problem.pattern
+    return FaceCoefficients(
+        -dc1 / grid.dtheta**2 * pat.theta_scale, -dc2 / grid.dz**2 * pat.z_scale, dc0, np.ones_like(ri_t)
+    )
 
 
 def stencil_residual(

@@ -64,6 +64,7 @@ __all__ = [
     "film_coefficients",
     "film_thickness",
     "reynolds_coefficients",
+    "reynolds_coefficients_derivative",
     "squeeze_coefficient",
 ]
 
@@ -204,6 +205,55 @@ def reynolds_coefficients(
     # q = A + E / (2u) = u (a + u e / 2): both terms positive, no cancellation.
     c0 = -speed * r_i * (u * (a_scaled + 0.5 * u * e_scaled))
     return c0, c1, c2
+
+
+def reynolds_coefficients_derivative(
+    r_o: ArrayLike, r_i: ArrayLike, viscosity: ArrayLike, surface_speed: ArrayLike, model: str = "curved"
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(∂C0/∂r_i, ∂C1/∂r_i, ∂C2/∂r_i) at fixed ``r_o`` (the rotor surface moving, the stator fixed), analytic.
+
+    Arguments as :func:`reynolds_coefficients`; ``surface_speed`` U = ω R_i is a constant of the rotor (it does
+    not follow r_i). For the curved model, with u = h / (r_o + r_i), du/dr_i = −2 r_o / (r_o + r_i)² and the
+    functions f, g, q of the module docstring (C1 = r_i² f / 4μ, C2 = −r_i⁴ g / 16μ, C0 = −U r_i q):
+
+        D' = −2u A,  E' = 2u A + 2u² / (1 − u²),  A' = 1 / (1 − u²),
+        f' / f = [−2 a / d + (2 − 2u² a) / (2 + u² d) − 1] / u + 2 / (1 − u),
+        g' / g = [1 + (2 a + 2 / (1 − u²)) / e − 1 / ((1 − u²) a)] / u + 4 / (1 − u),
+        q' = 1 / (1 − u) + u a − u e / 2,
+
+    with the scaled d = D / u³, e = E / u³, a = A / u of :func:`_defects`. The bracketed sums are O(1) with terms
+    of the same size (3 = 3 + 1 − 1 and 3 = 1 + 3 − 1 at u → 0), so nothing cancels: the derivatives are as
+    accurate as the coefficients. Classical model: dh/dr_i = −1 in its closed forms.
+    """
+    check_choice("model", model, FILM_MODELS)
+    r_o, r_i = np.asarray(r_o, dtype=float), np.asarray(r_i, dtype=float)
+    mu, speed = np.asarray(viscosity, dtype=float), np.asarray(surface_speed, dtype=float)
+    if not (r_o.shape == r_i.shape and mu.ndim == 0 and speed.ndim == 0):
+        r_o, r_i, mu, speed = np.broadcast_arrays(r_o, r_i, mu, speed)
+    if model == "classical":
+        h = r_o - r_i
+        h2 = h * h
+        return (
+            np.broadcast_to(0.5 * speed, h.shape).copy(),
+            (3.0 * h2 * r_i + h2 * h) / (12.0 * mu * r_i * r_i),
+            (3.0 * r_i * h2 - h2 * h) / (12.0 * mu),
+        )
+    u, d, e, a = _defects(r_o, r_i)
+    u2 = u * u
+    w = 1.0 - u
+    v = 1.0 - u2
+    du = -2.0 * r_o / (r_o + r_i) ** 2
+    f_u = 2.0 * u2 * d * (2.0 + u2 * d) / (w * w)  # f / u
+    g_u = 8.0 * u2 * e / (w**4 * a)  # g / u
+    f, g = u * f_u, u * g_u
+    fp = f_u * (-2.0 * a / d + (2.0 - 2.0 * u2 * a) / (2.0 + u2 * d) - 1.0) + 2.0 * f / w
+    gp = g_u * (1.0 + (2.0 * a + 2.0 / v) / e - 1.0 / (v * a)) + 4.0 * g / w
+    q = u * (a + 0.5 * u * e)
+    qp = 1.0 / w + u * (a - 0.5 * e)
+    dc1 = r_i / (2.0 * mu) * f + r_i**2 / (4.0 * mu) * fp * du
+    dc2 = -(r_i**3) / (4.0 * mu) * g - r_i**4 / (16.0 * mu) * gp * du
+    dc0 = -speed * (q + r_i * qp * du)
+    return dc0, dc1, dc2
 
 
 def couette_coefficient(r_o: ArrayLike, r_i: ArrayLike, surface_speed: ArrayLike, model: str = "curved") -> np.ndarray:

@@ -6,10 +6,11 @@ held fixed for Reynolds), the pressure sensitivities solve
 A ∂p/∂q_k = −∂r/∂q_k and A ∂p/∂q̇_k = ∂b/∂q̇_k. A is the matrix already factorized for the base solution,
 so each sensitivity costs one triangular solve. The operator depends on q only through the rotor surface
 R_θ, so ∂r/∂q_k = Σ (∂r/∂coefficients)(∂coefficients/∂R_θ)(∂R_θ/∂q_k): ∂R_θ/∂q_k is analytic
-(:func:`~hydrobearing.geometry.rotor.rotor_surface_gradient`), the coefficient derivative a central difference
-in R_θ of the film functions (two evaluations, shared by both directions), and the residual is linear in the
-coefficients (:func:`~hydrobearing.reynolds.assembly.stencil_residual`) — no assembly of a sparse matrix, no
-factorization. ∂b/∂q̇ is exact (the squeeze term is linear in q̇). The force sensitivity is the closed-form
+(:func:`~hydrobearing.geometry.rotor.rotor_surface_gradient`), so is the coefficient derivative in R_θ of the
+film functions (:func:`~hydrobearing.reynolds.film.reynolds_coefficients_derivative`, one evaluation shared by
+both directions), and the residual is linear in the coefficients
+(:func:`~hydrobearing.reynolds.assembly.stencil_residual`) — no assembly of a sparse matrix, no factorization.
+∂b/∂q̇ is exact (the squeeze term is linear in q̇). The force sensitivity is the closed-form
 gradient of the force quadrature (:mod:`hydrobearing.reynolds.quadrature`) applied to ∂p.
 """
 
@@ -20,15 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry.rotor import rotor_surface_gradient
-from .assembly import FaceCoefficients, face_coefficients, stencil_residual
+from .assembly import FaceCoefficients, face_coefficient_derivatives, stencil_residual
 from .pressure import PressureSolution
 from .quadrature import load_force_gradient
-
-#: Step of the central difference in R_θ, as a fraction of the clearance. The film functions are smooth
-#: (analytic in h), so the truncation error ~ (δ/h)² ~ 1e-12 is far below the discretization error, while the
-#: rounding error ~ 1e-16 R / δ ~ 1e-8 relative stays small too (measured: K agrees with a central
-#: difference of the full nonlinear force to ~1e-9).
-SURFACE_STEP = 1e-5
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,17 +43,9 @@ def _force_of_free(gradient: np.ndarray, solution: PressureSolution, dp_free: np
     return gradient.reshape(2, -1) @ full
 
 
-def _scaled(
-    faces_plus: FaceCoefficients, faces_minus: FaceCoefficients, step: float, dt: np.ndarray, dz: np.ndarray
-) -> FaceCoefficients:
-    """Coefficient derivative along a rotor-surface direction (ΔR_θ = dt at θ-faces, dz at z-faces)."""
-    inv = 1.0 / (2.0 * step)
-    return FaceCoefficients(
-        (faces_plus.g_theta - faces_minus.g_theta) * inv * dt,
-        (faces_plus.g_z - faces_minus.g_z) * inv * dz,
-        (faces_plus.c0 - faces_minus.c0) * inv * dt,
-        dt,
-    )
+def _along(per_surface: FaceCoefficients, dt: np.ndarray, dz: np.ndarray) -> FaceCoefficients:
+    """Coefficient derivative along a rotor-state direction whose ∂R_θ is dt at θ-faces, dz at z-faces."""
+    return FaceCoefficients(per_surface.g_theta * dt, per_surface.g_z * dz, per_surface.c0 * dt, dt)
 
 
 def force_sensitivity(solution: PressureSolution, velocity: bool = True) -> ForceSensitivity:
@@ -66,11 +53,7 @@ def force_sensitivity(solution: PressureSolution, velocity: bool = True) -> Forc
     problem, state = solution.problem, solution.state
     bearing, grid, pos = problem.bearing, problem.grid, state
     op = solution.operator
-    step = SURFACE_STEP * bearing.clearance
-    shift_t = np.full(grid.shape, step)
-    shift_z = np.full((grid.n_theta, grid.n_z - 1), step)
-    plus = face_coefficients(problem, state, solution.speed, rotor_shift=(shift_t, shift_z))
-    minus = face_coefficients(problem, state, solution.speed, rotor_shift=(-shift_t, -shift_z))
+    per_surface = face_coefficient_derivatives(problem, state, solution.speed)
     t_grad = rotor_surface_gradient(
         grid.theta_half[:, None], grid.z[None, :], pos, bearing.rotor_radius, bearing.length
     )
@@ -84,8 +67,10 @@ def force_sensitivity(solution: PressureSolution, velocity: bool = True) -> Forc
     unknown = op.free >= 0
     columns = []
     for k in range(2):
-        derivative = _scaled(
-            plus, minus, step, np.broadcast_to(t_grad[k], grid.shape), np.broadcast_to(z_grad[k], shift_z.shape)
+        derivative = _along(
+            per_surface,
+            np.broadcast_to(t_grad[k], grid.shape),
+            np.broadcast_to(z_grad[k], (grid.n_theta, grid.n_z - 1)),
         )
         columns.append(-stencil_residual(derivative, base, grid, solution.velocity).ravel()[unknown])
     if velocity:
