@@ -23,7 +23,6 @@ import numpy as np
 from ..geometry.rotor import rotor_surface_gradient
 from .assembly import FaceCoefficients, face_coefficient_derivatives, stencil_residual
 from .pressure import PressureSolution
-from .quadrature import load_force_gradient
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,9 +60,7 @@ def force_sensitivity(solution: PressureSolution, velocity: bool = True) -> Forc
         grid.theta[:, None], grid.z_half[None, :], pos, bearing.rotor_radius, bearing.length
     )
     base = solution.raw_pressure
-    gradient = load_force_gradient(
-        base - solution.options.p_cav, grid, bearing.rotor_radius, op.theta_edge, op.prescribed
-    )
+    gradient = solution.force_gradient()[1]
     unknown = op.free >= 0
     columns = []
     for k in range(2):

@@ -22,7 +22,6 @@ import numpy as np
 
 from .film import film_coefficients
 from .pressure import PressureSolution
-from .quadrature import load_force
 
 
 @dataclass(frozen=True)
@@ -58,9 +57,7 @@ class FilmLoads:
 
 def film_force(solution: PressureSolution) -> np.ndarray:
     """Film force (fx, fy) on the rotor, N."""
-    q = solution.raw_pressure - solution.options.p_cav
-    op = solution.operator
-    return load_force(q, solution.grid, solution.bearing.rotor_radius, op.theta_edge, op.prescribed)
+    return solution.force_gradient()[0].copy()
 
 
 def film_loads(solution: PressureSolution) -> FilmLoads:

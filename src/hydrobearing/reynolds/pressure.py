@@ -7,7 +7,7 @@ equilibrium Newton step solve against it without a new factorization.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -18,6 +18,7 @@ from .fluid import Fluid
 from .grid import Grid
 from .options import ModelOptions
 from .problem import FilmProblem
+from .quadrature import load_force_and_gradient
 
 
 @dataclass(frozen=True, eq=False)
@@ -51,6 +52,25 @@ class PressureSolution:
     residual: float
     converged: bool
     message: str
+    #: Derived once on demand (the film force and its gradient in the nodal pressures, see :meth:`force_gradient`).
+    _derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def force_gradient(self) -> tuple[np.ndarray, np.ndarray]:
+        """(film force (2,) N, its gradient ∂f/∂p (2, n_theta, n_z) N/Pa) of the load-carrying pressure, evaluated
+        once per solution: the force of a Newton trial and the gradient of its linearization share one quadrature."""
+        if "force" not in self._derived:
+            op = self.operator
+            force, gradient = load_force_and_gradient(
+                self.raw_pressure - self.options.p_cav,
+                self.grid,
+                self.bearing.rotor_radius,
+                op.theta_edge,
+                op.prescribed,
+            )
+            for a in (force, gradient):
+                a.setflags(write=False)
+            self._derived["force"] = (force, gradient)
+        return self._derived["force"]
 
     @property
     def bearing(self) -> Bearing:

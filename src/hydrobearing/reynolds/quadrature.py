@@ -120,6 +120,20 @@ def load_force(
     return -rotor_radius * (val.sum(axis=1) @ grid.z_weights) * grid.dtheta
 
 
+def load_force_and_gradient(
+    q: np.ndarray,
+    grid: Grid,
+    rotor_radius: float,
+    theta_edge: np.ndarray | None = None,
+    held: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(:func:`load_force`, :func:`load_force_gradient`) from one evaluation of the segment integrals (the
+    partials come with the values, so the pair costs what either costs)."""
+    val, d0, d1 = _integrals(q, grid, theta_edge, held)
+    force = -rotor_radius * (val.sum(axis=1) @ grid.z_weights) * grid.dtheta
+    return force, -rotor_radius * (d0 + np.roll(d1, 1, axis=-2)) * grid.z_weights * grid.dtheta
+
+
 def load_force_gradient(
     q: np.ndarray,
     grid: Grid,
