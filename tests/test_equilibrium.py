@@ -278,3 +278,45 @@ def test_unconverged_reynolds_solve_is_reported_not_a_crash():
     except HydrobearingError:
         return
     assert not d["converged"]
+
+
+def _bisected_reach(problem, tilted, direction, steps=40):
+    """Reference for the closed-form reach of the start: bisection on the nodal film (what the start did)."""
+    from hydrobearing.reynolds.assembly import grid_surfaces
+
+    floor = MIN_FILM_FRACTION * problem.bearing.clearance
+
+    def ok(e):
+        r_o, r_i = grid_surfaces(problem, tilted.at(*(e * direction)), "node")
+        return float(np.min(r_o - r_i)) > floor
+
+    lo, hi = 0.0, 3.0 * problem.bearing.clearance
+    if ok(hi):
+        return hi
+    for _ in range(steps):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
+    return hi
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        dict(geometry="cylindrical"),
+        dict(geometry="elliptical", preload=0.4),
+        dict(geometry="worn", wear_depth=50e-6),
+    ],
+)
+@pytest.mark.parametrize("tilt", [(0.0, 0.0), (1e-3, -2e-3)])
+def test_start_reach_matches_bisection(kwargs, tilt):
+    """The start's largest offset along a direction (closed form, per-node quadratic) equals a bisection on the
+    nodal film to 1e-9 F, along the load, across it and in between, with and without tilt."""
+    from hydrobearing.dynamics.equilibrium import _max_eccentricity_along
+    from hydrobearing.geometry.rotor import RotorState
+
+    problem = paper_case(**kwargs).problem
+    tilted = RotorState(0.0, 0.0, *tilt)
+    for angle in np.radians([-90.0, -30.0, 0.0, 45.0, 160.0]):
+        d = np.array([math.cos(angle), math.sin(angle)])
+        ref = _bisected_reach(problem, tilted, d)
+        assert abs(_max_eccentricity_along(problem, tilted, d) - ref) < 1e-9 * problem.bearing.clearance

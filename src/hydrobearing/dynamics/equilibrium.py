@@ -139,22 +139,33 @@ def _film_at(problem: FilmProblem, state: RotorState) -> float:
 
 
 def _max_eccentricity_along(problem: FilmProblem, tilted: RotorState, direction: np.ndarray) -> float:
-    """Largest centre offset (m) along ``direction`` with a positive film everywhere, for the tilt of ``tilted``
-    (geometry only)."""
+    """Largest centre offset e (m, at most 3F) along the unit ``direction`` for which the film exceeds the floor
+    (``MIN_FILM_FRACTION`` of the clearance) at every node, for the tilt of ``tilted`` (geometry only).
+
+    In closed form: at a node with stator radius r_o along n = (cos θ, sin θ), the film exceeds the floor while
+    the point w = (r_o − floor) n − tilt (z − L/2) lies outside the rotor disc, |w − e d| > R_i, a quadratic in e:
+    e² − 2 (w·d) e + |w|² − R_i² > 0. Its first positive root e₁ = γ / (β + √(β² − γ)), β = w·d, γ = |w|² − R_i²
+    (written without cancellation), bounds e; a node with no positive root never limits it, one with γ ≤ 0 is
+    below the floor already at e = 0 (then 0 is returned). Worn bores let the rotor past the clearance circle,
+    hence the cap of 3F.
+    """
     bearing = problem.bearing
     floor = MIN_FILM_FRACTION * bearing.clearance
-    hi = bearing.clearance + 2.0 * bearing.clearance  # worn bores let the rotor past the clearance circle
-    lo = 0.0
-
-    def ok(e: float) -> bool:
-        return _film_at(problem, tilted.at(*(e * direction))) > floor
-
-    if ok(hi):
+    hi = 3.0 * bearing.clearance
+    st = problem.stator["node"]
+    r = st.radius - floor
+    wx = r * st.cos_theta - tilted.tilt_x * st.dz
+    wy = r * st.sin_theta - tilted.tilt_y * st.dz
+    gamma = wx * wx + wy * wy - bearing.rotor_radius**2
+    if gamma.min() <= 0.0:
+        return 0.0
+    beta = wx * direction[0] + wy * direction[1]
+    disc = beta * beta - gamma
+    reached = (beta > 0.0) & (disc >= 0.0)
+    if not reached.any():
         return hi
-    for _ in range(14):  # 3F / 2^14 ~ 2e-4 F: fine enough for a start
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
-    return lo
+    roots = gamma[reached] / (beta[reached] + np.sqrt(disc[reached]))
+    return float(min(hi, roots.min()))
 
 
 def initial_guess(
