@@ -70,7 +70,7 @@ def dynamic_coefficients(
     check_choice("method", method, COEFFICIENT_METHODS)
     if method == "perturbation":
         sens = force_sensitivity(solution, velocity=True)
-        return DynamicCoefficients(-sens.position, -sens.velocity, method, 0, 0, sens.solves)
+        return DynamicCoefficients(-sens.position, -sens.velocity, method, 0, sens.factorizations, sens.solves)
     amplitude = check_range("amplitude", amplitude, 0.0, 0.2, closed="right")
     samples = check_int("samples", samples, 4)
     return _least_squares(solution, amplitude * solution.bearing.clearance, samples)

@@ -35,7 +35,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .._checks import check_choice
-from .factor import FilmFactor, factor_film
+from .factor import FilmFactor, IterativeFactor, bordered_only, exact_factor, factor_film, pcg
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,6 +61,7 @@ def solve_complementarity(
     tolerance: float = 1e-10,
     max_iterations: int = 100,
     initial_cavitated: np.ndarray | None = None,
+    reuse: object | None = None,
 ) -> ComplementaritySolution:
     """Solve the LCP p ≥ lower, A p − b ≥ 0, complementary, by the primal–dual active-set method.
 
@@ -71,6 +72,11 @@ def solve_complementarity(
     Each iteration solves the film system for q = p − lower (A_FF q_F = b_F − lower (A 1)_F, q = 0 on the
     cavitated set). After the first, successive sets differ by a few nodes, and the factorization of an
     earlier set is reused exactly through a bordered system (:mod:`hydrobearing.reynolds.factor`).
+
+    ``reuse`` (with ``initial_cavitated``) is the factor of a nearby solve (another matrix of the same pattern):
+    while the film set stays within a border of its factorized set, each iteration's film system is solved by
+    conjugate gradients preconditioned with it (:class:`~hydrobearing.reynolds.factor.IterativeFactor`) instead of
+    a new factorization; when that does not converge in a few solves the iteration factorizes as without it.
     """
     n = matrix.shape[0]
     csr = sp.csr_matrix(matrix)
@@ -93,13 +99,25 @@ def solve_complementarity(
         p_scale = None
     w_scale = max(float(np.max(np.abs(rhs))), 1e-300)
 
+    base = exact_factor(reuse) if (reuse is not None and initial_cavitated is not None) else None
     residual = np.inf
     for iteration in range(1, max_iterations + 1):
         film = ~cavitated
-        factor = factor_film(csr, film, previous=factor)
-        factorizations += factor.factorizations
-        solves += factor.solves + 1
-        q = factor.solve(shifted)
+        q = None
+        if base is not None:
+            pre = bordered_only(base, film)
+            if pre is not None:
+                x, spent, ok = pcg(csr, film, pre.solve, shifted)
+                solves += pre.solves + spent
+                if ok:
+                    factor, q = IterativeFactor(csr, film, pre, solves=pre.solves), x
+            if q is None:
+                base = None  # the set or the matrix moved too far: factorize from here on
+        if q is None:
+            factor = factor_film(csr, film, previous=factor if isinstance(factor, FilmFactor) else None)
+            factorizations += factor.factorizations
+            solves += factor.solves + 1
+            q = factor.solve(shifted)
         p = q + lower
         w = csr @ p - rhs
         if p_scale is None:
@@ -180,9 +198,12 @@ class CavitationModel:
         tolerance: float,
         max_iterations: int,
         start: object | None = None,
+        reuse: object | None = None,
     ) -> CavitationSolve:
         """Pressure on the unknowns of ``matrix`` p = ``rhs`` under this model; ``start`` is what
-        :meth:`warm_start` returned for a nearby solution (None: a cold start)."""
+        :meth:`warm_start` returned for a nearby solution (None: a cold start); ``reuse``, the factor of a nearby
+        solution of the same problem, may precondition an iterative solve instead of a new factorization (the
+        result's ``factor`` is then an :class:`~hydrobearing.reynolds.factor.IterativeFactor`)."""
         raise NotImplementedError
 
     def warm_start(self, solution: object, problem: object) -> object | None:
@@ -207,18 +228,28 @@ class GumbelCavitation(CavitationModel):
     default_grid = (64, 16)
     clips_solution = True
 
-    def solve(self, matrix, rhs, p_cav, *, tolerance, max_iterations, start=None):
-        factor = factor_film(matrix, np.ones(matrix.shape[0], bool))
-        raw = factor.solve(rhs)
+    def solve(self, matrix, rhs, p_cav, *, tolerance, max_iterations, start=None, reuse=None):
+        film = np.ones(matrix.shape[0], bool)
+        spent, factorizations, raw = 0, 0, None
+        if reuse is not None:
+            base = exact_factor(reuse)
+            if base.film.all() and base.border_size == 0:
+                x, spent, ok = pcg(matrix, film, base.solve, rhs)
+                if ok:
+                    factor, raw = IterativeFactor(matrix, film, base), x
+        if raw is None:
+            factor = factor_film(matrix, film)
+            factorizations, spent = 1, spent + 1
+            raw = factor.solve(rhs)
         return _frozen(
             CavitationSolve(
                 raw_pressure=raw,
                 pressure=np.maximum(raw, p_cav),
-                active=np.ones(raw.size, bool),
+                active=film,
                 factor=factor,
                 iterations=0,
-                factorizations=1,
-                solves=1,
+                factorizations=factorizations,
+                solves=spent,
                 residual=0.0,
                 converged=True,
                 message="linear solve (Gumbel cavitation applied to the integrated pressure)",
@@ -235,9 +266,15 @@ class ReynoldsCavitation(CavitationModel):
     default_grid = (128, 32)
     clips_solution = False
 
-    def solve(self, matrix, rhs, p_cav, *, tolerance, max_iterations, start=None):
+    def solve(self, matrix, rhs, p_cav, *, tolerance, max_iterations, start=None, reuse=None):
         lcp = solve_complementarity(
-            matrix, rhs, p_cav, tolerance=tolerance, max_iterations=max_iterations, initial_cavitated=start
+            matrix,
+            rhs,
+            p_cav,
+            tolerance=tolerance,
+            max_iterations=max_iterations,
+            initial_cavitated=start,
+            reuse=reuse,
         )
         return _frozen(
             CavitationSolve(

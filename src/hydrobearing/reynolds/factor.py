@@ -14,11 +14,18 @@ once as one multi-column solve; each right-hand side then costs one triangular s
 The result is the exact solution of the new system to rounding — nothing is iterated or relaxed.
 
 A is symmetric (the finite-volume operator), which the elimination uses (A_G0 = A_0Gᵀ).
+
+Between nearby rotor states (the late Newton steps of an equilibrium) the matrix changes by a relative amount
+of the order of the step over the film, and an exact factor of the previous matrix is a preconditioner that
+conjugate gradients (the film matrices are symmetric positive definite) turn into the new solution in a few
+triangular solves instead of a factorization: :class:`IterativeFactor`. It is converged to a relative residual of
+:data:`PCG_TOLERANCE` (measured: the solution then agrees with a direct solve to ~1e-15 relative), or not used
+(:func:`pcg` says so and the caller factorizes).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg as la
@@ -29,6 +36,12 @@ from scipy.sparse.linalg import splu
 #: 128 × 32 (3,840 unknowns): a SuperLU factorization of the film system costs as much as ~40 single-column
 #: triangular solves, and a 32-column solve plus the dense m × m work stays below half of that.
 MAX_BORDER = 32
+#: Preconditioned conjugate gradients (:func:`pcg`): the relative residual ‖b − A x‖ / ‖b‖ of a converged column,
+#: and the iterations allowed before a factorization pays. Measured on the paper's elliptical case at 64 × 16
+#: (the factor of the previous Newton iterate preconditioning the next): 2 iterations after a step of 1e-7 F,
+#: 4 after 2e-4 F, 8 after 8e-3 F, 15 after 4e-2 F; a factorization there costs ~25 single-column solves.
+PCG_TOLERANCE = 1e-14
+PCG_MAX_ITERATIONS = 8
 
 
 def factorize(matrix: sp.spmatrix):
@@ -70,6 +83,11 @@ class FilmFactor:
     @property
     def border_size(self) -> int:
         return int(self.added.size + self.removed.size)
+
+    def solve_counted(self, rhs: np.ndarray) -> tuple[np.ndarray, int, int]:
+        """(:meth:`solve`, triangular solve columns, factorizations): one column per right-hand side, none."""
+        rhs = np.asarray(rhs, float)
+        return self.solve(rhs), 1 if rhs.ndim == 1 else rhs.shape[1], 0
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         """x with A_FF x_F = rhs_F and x = 0 outside the film set; ``rhs`` is (n,) or (n, k) over all unknowns
@@ -136,3 +154,104 @@ def _bordered(
     factor = la.lu_factor(schur, check_finite=False)
     border = np.ascontiguousarray(b[:, :g])
     return FilmFactor(matrix, film, base, lu, added, removed, border, z, factor, factorizations=0, solves=g + k)
+
+
+def pcg(
+    matrix: sp.spmatrix,
+    film: np.ndarray,
+    precondition,
+    rhs: np.ndarray,
+    *,
+    tolerance: float = PCG_TOLERANCE,
+    max_iterations: int = PCG_MAX_ITERATIONS,
+) -> tuple[np.ndarray, int, bool]:
+    """Solve A_FF x_F = rhs_F (x = 0 outside ``film``) by conjugate gradients preconditioned with ``precondition``
+    (r → M⁻¹ r over all unknowns, zero outside the film: a :meth:`FilmFactor.solve` of a nearby symmetric positive
+    definite matrix on the same set). ``rhs`` is (n,) or (n, k); the k columns iterate together, each until its
+    relative residual is below ``tolerance``. Returns (x, triangular solve columns spent, all converged)."""
+    rhs = np.asarray(rhs, float)
+    vector = rhs.ndim == 1
+    b = np.where(film[:, None], rhs.reshape(rhs.shape[0], -1), 0.0)
+    out = ~film
+
+    def apply(v: np.ndarray) -> np.ndarray:
+        y = matrix @ v
+        y[out] = 0.0
+        return y
+
+    x = np.zeros_like(b)
+    r = b.copy()
+    target = tolerance * np.linalg.norm(b, axis=0)
+    done = np.linalg.norm(r, axis=0) <= target
+    solves = 0
+    p = np.zeros_like(b)
+    rz = np.ones(b.shape[1])
+    for _ in range(max_iterations):
+        if done.all():
+            break
+        z = np.zeros_like(b)
+        z[:, ~done] = np.reshape(precondition(r[:, ~done]), (b.shape[0], -1))
+        solves += int((~done).sum())
+        rz_new = np.einsum("ij,ij->j", r, z)
+        beta = np.where(done, 0.0, rz_new / np.where(done, 1.0, rz))
+        p = z + beta * p
+        ap = apply(p)
+        pap = np.einsum("ij,ij->j", p, ap)
+        alpha = np.where(done, 0.0, rz_new / np.where(done, 1.0, pap))
+        x += alpha * p
+        r -= alpha * ap
+        rz = np.where(done, 1.0, rz_new)
+        done |= np.linalg.norm(r, axis=0) <= target
+    converged = bool(done.all())
+    return (x[:, 0] if vector else x), solves, converged
+
+
+@dataclass(frozen=True, eq=False)
+class IterativeFactor:
+    """A solver for A_FF x = r on ``film`` of ``matrix`` by :func:`pcg`, preconditioned with ``preconditioner`` (an
+    exact :class:`FilmFactor` of a nearby matrix on the same set). ``factorizations`` is 0; ``solves`` counts the
+    triangular solve columns spent building it (the preconditioner's border). A right-hand side that does not
+    converge (not seen on the steps it is used for) is solved by factorizing A_FF once, counted by
+    :meth:`solve_counted`."""
+
+    matrix: sp.spmatrix
+    film: np.ndarray
+    preconditioner: FilmFactor
+    solves: int = 0
+    factorizations: int = 0
+    _exact: list = field(default_factory=list, repr=False, compare=False)
+
+    @property
+    def n(self) -> int:
+        return self.film.size
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        return self.solve_counted(rhs)[0]
+
+    def solve_counted(self, rhs: np.ndarray) -> tuple[np.ndarray, int, int]:
+        """(x, triangular solve columns, factorizations) for ``rhs`` (n,) or (n, k)."""
+        x, solves, converged = pcg(self.matrix, self.film, self.preconditioner.solve, rhs)
+        if converged:
+            return x, solves, 0
+        made = 0
+        if not self._exact:
+            self._exact.append(factor_film(self.matrix, self.film))
+            made = 1
+        x, more, _ = self._exact[0].solve_counted(rhs)
+        return x, solves + more, made
+
+
+def exact_factor(factor) -> FilmFactor:
+    """The exact :class:`FilmFactor` behind ``factor`` (itself, or an :class:`IterativeFactor`'s preconditioner)."""
+    return factor.preconditioner if isinstance(factor, IterativeFactor) else factor
+
+
+def bordered_only(previous: FilmFactor, film: np.ndarray) -> FilmFactor | None:
+    """An exact solver of ``previous.matrix`` on ``film`` that reuses ``previous``'s factorization (bordered), or
+    None when the sets differ by more than :data:`MAX_BORDER` nodes (it would need a factorization)."""
+    in_base = np.zeros(film.size, bool)
+    in_base[previous.base] = True
+    changed = int(np.count_nonzero(film != in_base))
+    if changed > MAX_BORDER:
+        return None
+    return factor_film(previous.matrix, film, previous=previous)

@@ -28,11 +28,14 @@ from .pressure import PressureSolution
 @dataclass(frozen=True, eq=False)
 class ForceSensitivity:
     """∂f/∂q (2×2, N/m) and, when asked, ∂f/∂q̇ (2×2, N·s/m); column k is the derivative with respect to
-    x (k = 0) or y (k = 1). ``solves`` counts triangular solves against the base factor."""
+    x (k = 0) or y (k = 1). ``solves`` counts triangular solve columns against the base factor (one per column
+    for an exact factor, more for an iterative one); ``factorizations`` is 0 unless an iterative factor had to
+    fall back to one."""
 
     position: np.ndarray
     velocity: np.ndarray | None
     solves: int
+    factorizations: int = 0
 
 
 def _force_of_free(gradient: np.ndarray, solution: PressureSolution, dp_free: np.ndarray) -> np.ndarray:
@@ -73,8 +76,8 @@ def force_sensitivity(solution: PressureSolution, velocity: bool = True) -> Forc
     if velocity:
         columns += [op.rhs_squeeze_x, op.rhs_squeeze_y]
     # All right-hand sides in one block solve: one pass through the factor (or one block CG) instead of 2–4.
-    dp = solution.solve_linear(np.column_stack(columns))
+    dp, solves, factorizations = solution.solve_linear_counted(np.column_stack(columns))
     df = np.column_stack([_force_of_free(gradient, solution, dp[:, k]) for k in range(len(columns))])
     dfdq = df[:, :2]
     dfdv = df[:, 2:] if velocity else None
-    return ForceSensitivity(dfdq, dfdv, len(columns))
+    return ForceSensitivity(dfdq, dfdv, solves, factorizations)

@@ -112,8 +112,13 @@ class PressureSolution:
 
     def solve_linear(self, rhs_free: np.ndarray) -> np.ndarray:
         """Solve the final system for new right-hand sides over all unknowns, (n_free,) or (n_free, k); the
-        result is zero outside ``active``. No factorization: one (block) pass through the kept factor."""
+        result is zero outside ``active``. No factorization: one (block) pass through the kept factor (or, for an
+        iterative factor, a few)."""
         return self.factor.solve(rhs_free)
+
+    def solve_linear_counted(self, rhs_free: np.ndarray) -> tuple[np.ndarray, int, int]:
+        """(:meth:`solve_linear`, triangular solve columns, factorizations) — the work it took."""
+        return self.factor.solve_counted(rhs_free)
 
 
 def solve_pressure(
@@ -122,10 +127,14 @@ def solve_pressure(
     speed: float,
     *,
     start: PressureSolution | None = None,
+    reuse_factor: bool = False,
 ) -> PressureSolution:
     """Solve the Reynolds equation of ``problem`` for the rotor in ``state`` (position m, tilt, velocity m/s),
     spinning at ``speed`` ω (rad/s). ``start``, a solution of the same problem nearby, warm-starts the cavitation
-    solve (what it passes on is the cavitation strategy's choice).
+    solve (what it passes on is the cavitation strategy's choice). With ``reuse_factor`` and a ``start`` of the same
+    problem, the start's factor may precondition an iterative solve instead of a new factorization (for small
+    steps, such as the late Newton steps of an equilibrium; the solution's ``factor`` is then an
+    :class:`~hydrobearing.reynolds.factor.IterativeFactor` and its linearized solves iterate too).
 
     Raises :class:`~hydrobearing.errors.ContactError` if the rotor touches the stator.
     """
@@ -133,6 +142,7 @@ def solve_pressure(
     op = assemble(problem, state, speed)
     model, options = problem.cavitation_model, problem.options
     warm = None if start is None else model.warm_start(start, problem)
+    reuse = start.factor if reuse_factor and start is not None and start.problem is problem else None
     result = model.solve(
         op.matrix,
         op.rhs(state.velocity),
@@ -140,6 +150,7 @@ def solve_pressure(
         tolerance=options.tolerance,
         max_iterations=options.max_iterations,
         start=warm,
+        reuse=reuse,
     )
     raw, pressure = op.expand(result.raw_pressure), op.expand(result.pressure)
     for a in (pressure, raw):
