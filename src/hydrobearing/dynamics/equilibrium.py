@@ -50,9 +50,10 @@ COARSE_TOLERANCE = 1e-6
 
 def _coarse(grid: Grid) -> Grid | None:
     n_theta, n_z = max(32, grid.n_theta // COARSE_FACTOR), max(8, grid.n_z // COARSE_FACTOR)
-    # A coarse equilibrium costs ~9 ms of fixed per-call overhead and saves two fine iterations: measured, that
-    # pays from 128 × 32 on (47 vs 56 ms per sample) and loses below (27 vs 22 ms at 64 × 16).
-    if n_theta * n_z * 16 > grid.n_theta * grid.n_z:
+    # A coarse equilibrium has a fixed per-call overhead and saves two fine iterations: measured (grooved lemon
+    # bore, Reynolds) it pays from 8x the coarse nodes on (96 × 24: 9 factorizations instead of 17, 125 vs 193 ms
+    # per sample) and loses at 4x (elliptical m = 0.4, Gumbel, 64 × 16: 73 vs 68 ms).
+    if n_theta * n_z * 8 > grid.n_theta * grid.n_z:
         return None
     return Grid(n_theta, n_z, grid.length)
 
