@@ -25,7 +25,7 @@ import scipy.sparse as sp
 from ..errors import ContactError
 from ..geometry.bearing import Bearing
 from ..geometry.rotor import RotorState, rotor_surface, rotor_surface_from_trig
-from .film import reynolds_coefficients, reynolds_coefficients_derivative
+from .film import reynolds_coefficients, reynolds_coefficients_and_derivative
 from .grid import Grid
 from .problem import FilmProblem
 
@@ -42,6 +42,8 @@ class FilmOperator:
     film_thickness : (n_theta, n_z) m at the nodes; stator_surface, rotor_surface likewise
     theta_edge : (n_theta, n_z) or None — groove edges inside the θ-segments (see
         :class:`~hydrobearing.geometry.grooves.GrooveCoverage`), for the force quadrature; None without grooves
+    face_derivatives : :func:`face_coefficient_derivatives` at this state (evaluated with the coefficients, for
+        the linearized problems)
     """
 
     grid: Grid
@@ -56,6 +58,7 @@ class FilmOperator:
     stator_surface: np.ndarray
     rotor_surface: np.ndarray
     theta_edge: np.ndarray | None = None
+    face_derivatives: FaceCoefficients | None = None
 
     @property
     def n_free(self) -> int:
@@ -142,6 +145,21 @@ def face_coefficients(
     """Face coefficients for the rotor in ``state`` spinning at ``speed`` ω (rad/s). ``rotor_shift`` adds
     (ΔR_θ at θ-faces, at z-faces), m — used to differentiate the coefficients with respect to the rotor surface.
     Raises ContactError if h ≤ 0. The squeeze velocity is not included (see :func:`stencil_residual`)."""
+    return _face_terms(problem, state, speed, rotor_shift, derivative=False)[0]
+
+
+def face_coefficient_derivatives(problem: FilmProblem, state: RotorState, speed: float) -> FaceCoefficients:
+    """∂(face coefficients)/∂R_θ per unit change of the rotor surface at each face (stator fixed), analytic
+    (:func:`~hydrobearing.reynolds.film.reynolds_coefficients_derivative`): multiplied by ∂R_θ/∂q_k at the faces
+    it gives the derivative of :func:`face_coefficients` along q_k (``rotor`` holds ∂R_θ/∂R_θ = 1). Raises
+    ContactError if h ≤ 0. :func:`assemble` keeps them on the operator (``face_derivatives``)."""
+    return _face_terms(problem, state, speed, None, derivative=True)[1]
+
+
+def _face_terms(problem, state, speed, rotor_shift, derivative):
+    """(FaceCoefficients, their derivative per unit ΔR_θ or None). Both point sets go through the film functions in
+    one call (one pass of their series over the θ- and z-faces together: on the default grids the cost is the
+    number of array operations, not their length)."""
     grid, fluid, options = problem.grid, problem.fluid, problem.options
     # θ-faces (j+½, i) and z-faces (j, i+½); the surfaces are analytic, so they are evaluated there directly.
     ro_t, ri_t = grid_surfaces(problem, state, "theta_face")
@@ -151,31 +169,29 @@ def face_coefficients(
     _check_film(ro_t - ri_t, grid.theta_half, grid.z, "face")
     _check_film(ro_z - ri_z, grid.theta, grid.z_half, "face")
     surface_speed = speed * problem.bearing.rotor_radius
-    c0, c1, _ = reynolds_coefficients(ro_t, ri_t, fluid.viscosity, surface_speed, options.film)
-    _, _, c2 = reynolds_coefficients(ro_z, ri_z, fluid.viscosity, 0.0, options.film)
+    n_t = ri_t.size
+    r_o = np.concatenate([ro_t.ravel(), ro_z.ravel()])
+    r_i = np.concatenate([ri_t.ravel(), ri_z.ravel()])
+    film = reynolds_coefficients_and_derivative if derivative else reynolds_coefficients
+    terms = film(r_o, r_i, fluid.viscosity, surface_speed, options.film)
+    shape_z = ri_z.shape
+
+    def split(values, k):  # C0, C1 at the θ-faces, C2 at the z-faces
+        return values[k][:n_t].reshape(grid.shape) if k < 2 else values[k][n_t:].reshape(shape_z)
+
     # Groove edges within the cell: the conductance to a groove node is divided by the edge fraction s
     # (ghost-point condition, :class:`~hydrobearing.reynolds.problem.StencilPattern`).
     pat = problem.pattern
-    return FaceCoefficients(-c1 / grid.dtheta**2 * pat.theta_scale, -c2 / grid.dz**2 * pat.z_scale, c0, ri_t)
-
-
-def face_coefficient_derivatives(problem: FilmProblem, state: RotorState, speed: float) -> FaceCoefficients:
-    """∂(face coefficients)/∂R_θ per unit change of the rotor surface at each face (stator fixed), analytic
-    (:func:`~hydrobearing.reynolds.film.reynolds_coefficients_derivative`): multiplied by ∂R_θ/∂q_k at the faces
-    it gives the derivative of :func:`face_coefficients` along q_k (``rotor`` holds ∂R_θ/∂R_θ = 1). Raises
-    ContactError if h ≤ 0."""
-    grid, fluid, options = problem.grid, problem.fluid, problem.options
-    ro_t, ri_t = grid_surfaces(problem, state, "theta_face")
-    ro_z, ri_z = grid_surfaces(problem, state, "z_face")
-    _check_film(ro_t - ri_t, grid.theta_half, grid.z, "face")
-    _check_film(ro_z - ri_z, grid.theta, grid.z_half, "face")
-    surface_speed = speed * problem.bearing.rotor_radius
-    dc0, dc1, _ = reynolds_coefficients_derivative(ro_t, ri_t, fluid.viscosity, surface_speed, options.film)
-    _, _, dc2 = reynolds_coefficients_derivative(ro_z, ri_z, fluid.viscosity, 0.0, options.film)
-    pat = problem.pattern
-    return FaceCoefficients(
-        -dc1 / grid.dtheta**2 * pat.theta_scale, -dc2 / grid.dz**2 * pat.z_scale, dc0, np.ones_like(ri_t)
+    theta_factor = -pat.theta_scale / grid.dtheta**2
+    z_factor = -pat.z_scale / grid.dz**2
+    faces = FaceCoefficients(split(terms, 1) * theta_factor, split(terms, 2) * z_factor, split(terms, 0), ri_t)
+    if not derivative:
+        return faces, None
+    slopes = terms[3:]
+    per_surface = FaceCoefficients(
+        split(slopes, 1) * theta_factor, split(slopes, 2) * z_factor, split(slopes, 0), np.ones_like(ri_t)
     )
+    return faces, per_surface
 
 
 def stencil_residual(
@@ -211,7 +227,7 @@ def assemble(problem: FilmProblem, state: RotorState, speed: float) -> FilmOpera
     r_o, r_i = grid_surfaces(problem, state, "node")
     h = r_o - r_i
     _check_film(h, grid.theta, grid.z, "node")
-    faces = face_coefficients(problem, state, speed)
+    faces, face_derivatives = _face_terms(problem, state, speed, None, derivative=True)
     gt, gz, c0, ri_t = faces.g_theta, faces.g_z, faces.c0, faces.rotor
     pat = problem.pattern
     j_r, i_r, west = pat.j, pat.i, pat.west
@@ -252,4 +268,6 @@ def assemble(problem: FilmProblem, state: RotorState, speed: float) -> FilmOpera
     )
     for a in arrays.values():
         a.setflags(write=False)
-    return FilmOperator(grid=grid, matrix=matrix, theta_edge=pat.theta_edge, **arrays)
+    return FilmOperator(
+        grid=grid, matrix=matrix, theta_edge=pat.theta_edge, face_derivatives=face_derivatives, **arrays
+    )

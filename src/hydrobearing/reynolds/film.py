@@ -185,26 +185,7 @@ def reynolds_coefficients(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(C0, C1, C2) in one pass (the shared series are evaluated once); see :func:`film_coefficients` and
     :func:`couette_coefficient` for units and signs."""
-    check_choice("model", model, FILM_MODELS)
-    r_o, r_i = np.asarray(r_o, dtype=float), np.asarray(r_i, dtype=float)
-    mu, speed = np.asarray(viscosity, dtype=float), np.asarray(surface_speed, dtype=float)
-    if not (r_o.shape == r_i.shape and mu.ndim == 0 and speed.ndim == 0):  # the solver's case needs no copies
-        r_o, r_i, mu, speed = np.broadcast_arrays(r_o, r_i, mu, speed)
-    if model == "classical":
-        h = r_o - r_i
-        h3 = h**3
-        return -0.5 * speed * h, -h3 / (12.0 * mu * r_i), -r_i * h3 / (12.0 * mu)
-    u, d_scaled, e_scaled, a_scaled = _defects(r_o, r_i)
-    u2, u3 = u * u, u * u * u
-    w = 1.0 - u
-    # f = 2 D (2u + D) / (u (1-u)^2) and g = 8 u E / ((1-u)^4 A) with D = u^3 d, E = u^3 e, A = u a.
-    f = 2.0 * u3 * d_scaled * (2.0 + u2 * d_scaled) / (w * w)
-    g = 8.0 * u3 * e_scaled / (w**4 * a_scaled)
-    c1 = r_i**2 / (4.0 * mu) * f
-    c2 = -(r_i**4) / (16.0 * mu) * g
-    # q = A + E / (2u) = u (a + u e / 2): both terms positive, no cancellation.
-    c0 = -speed * r_i * (u * (a_scaled + 0.5 * u * e_scaled))
-    return c0, c1, c2
+    return _coefficients(r_o, r_i, viscosity, surface_speed, model, derivative=False)
 
 
 def reynolds_coefficients_derivative(
@@ -225,35 +206,61 @@ def reynolds_coefficients_derivative(
     of the same size (3 = 3 + 1 − 1 and 3 = 1 + 3 − 1 at u → 0), so nothing cancels: the derivatives are as
     accurate as the coefficients. Classical model: dh/dr_i = −1 in its closed forms.
     """
+    return _coefficients(r_o, r_i, viscosity, surface_speed, model, derivative=True)[3:]
+
+
+def reynolds_coefficients_and_derivative(
+    r_o: ArrayLike, r_i: ArrayLike, viscosity: ArrayLike, surface_speed: ArrayLike, model: str = "curved"
+) -> tuple[np.ndarray, ...]:
+    """(C0, C1, C2, ∂C0/∂r_i, ∂C1/∂r_i, ∂C2/∂r_i) sharing one evaluation of the series (the operator's assembly,
+    whose linearization needs both)."""
+    return _coefficients(r_o, r_i, viscosity, surface_speed, model, derivative=True)
+
+
+def _coefficients(r_o, r_i, viscosity, surface_speed, model, derivative):
     check_choice("model", model, FILM_MODELS)
     r_o, r_i = np.asarray(r_o, dtype=float), np.asarray(r_i, dtype=float)
     mu, speed = np.asarray(viscosity, dtype=float), np.asarray(surface_speed, dtype=float)
-    if not (r_o.shape == r_i.shape and mu.ndim == 0 and speed.ndim == 0):
+    if not (r_o.shape == r_i.shape and mu.ndim == 0 and speed.ndim == 0):  # the solver's case needs no copies
         r_o, r_i, mu, speed = np.broadcast_arrays(r_o, r_i, mu, speed)
     if model == "classical":
         h = r_o - r_i
         h2 = h * h
+        h3 = h2 * h
+        values = (-0.5 * speed * h, -h3 / (12.0 * mu * r_i), -r_i * h3 / (12.0 * mu))
+        if not derivative:
+            return values
         return (
+            *values,
             np.broadcast_to(0.5 * speed, h.shape).copy(),
-            (3.0 * h2 * r_i + h2 * h) / (12.0 * mu * r_i * r_i),
-            (3.0 * r_i * h2 - h2 * h) / (12.0 * mu),
+            (3.0 * h2 * r_i + h3) / (12.0 * mu * r_i * r_i),
+            (3.0 * r_i * h2 - h3) / (12.0 * mu),
         )
-    u, d, e, a = _defects(r_o, r_i)
+    u, d_scaled, e_scaled, a_scaled = _defects(r_o, r_i)
     u2 = u * u
     w = 1.0 - u
+    # f = 2 D (2u + D) / (u (1-u)^2) and g = 8 u E / ((1-u)^4 A) with D = u^3 d, E = u^3 e, A = u a.
+    f_u = 2.0 * u2 * d_scaled * (2.0 + u2 * d_scaled) / (w * w)  # f / u
+    w4a = w**4 * a_scaled
+    g_u = 8.0 * u2 * e_scaled / w4a  # g / u
+    f, g = u * f_u, u * g_u
+    ri2 = r_i * r_i
+    c1 = ri2 / (4.0 * mu) * f
+    c2 = -(ri2 * ri2) / (16.0 * mu) * g
+    # q = A + E / (2u) = u (a + u e / 2): both terms positive, no cancellation.
+    q = u * (a_scaled + 0.5 * u * e_scaled)
+    c0 = -speed * r_i * q
+    if not derivative:
+        return c0, c1, c2
     v = 1.0 - u2
     du = -2.0 * r_o / (r_o + r_i) ** 2
-    f_u = 2.0 * u2 * d * (2.0 + u2 * d) / (w * w)  # f / u
-    g_u = 8.0 * u2 * e / (w**4 * a)  # g / u
-    f, g = u * f_u, u * g_u
-    fp = f_u * (-2.0 * a / d + (2.0 - 2.0 * u2 * a) / (2.0 + u2 * d) - 1.0) + 2.0 * f / w
-    gp = g_u * (1.0 + (2.0 * a + 2.0 / v) / e - 1.0 / (v * a)) + 4.0 * g / w
-    q = u * (a + 0.5 * u * e)
-    qp = 1.0 / w + u * (a - 0.5 * e)
-    dc1 = r_i / (2.0 * mu) * f + r_i**2 / (4.0 * mu) * fp * du
-    dc2 = -(r_i**3) / (4.0 * mu) * g - r_i**4 / (16.0 * mu) * gp * du
+    fp = f_u * (-2.0 * a_scaled / d_scaled + (2.0 - 2.0 * u2 * a_scaled) / (2.0 + u2 * d_scaled) - 1.0) + 2.0 * f / w
+    gp = g_u * (1.0 + (2.0 * a_scaled + 2.0 / v) / e_scaled - 1.0 / (v * a_scaled)) + 4.0 * g / w
+    qp = 1.0 / w + u * (a_scaled - 0.5 * e_scaled)
+    dc1 = r_i / (2.0 * mu) * f + ri2 / (4.0 * mu) * fp * du
+    dc2 = -(ri2 * r_i) / (4.0 * mu) * g - (ri2 * ri2) / (16.0 * mu) * gp * du
     dc0 = -speed * (q + r_i * qp * du)
-    return dc0, dc1, dc2
+    return c0, c1, c2, dc0, dc1, dc2
 
 
 def couette_coefficient(r_o: ArrayLike, r_i: ArrayLike, surface_speed: ArrayLike, model: str = "curved") -> np.ndarray:

@@ -55,7 +55,9 @@ def force_sensitivity(solution: PressureSolution, velocity: bool = True) -> Forc
     problem, state = solution.problem, solution.state
     bearing, grid, pos = problem.bearing, problem.grid, state
     op = solution.operator
-    per_surface = face_coefficient_derivatives(problem, state, solution.speed)
+    per_surface = op.face_derivatives
+    if per_surface is None:
+        per_surface = face_coefficient_derivatives(problem, state, solution.speed)
     t_grad = rotor_surface_gradient(
         grid.theta_half[:, None], grid.z[None, :], pos, bearing.rotor_radius, bearing.length
     )
