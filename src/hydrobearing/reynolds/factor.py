@@ -93,6 +93,8 @@ class FilmFactor:
         """x with A_FF x_F = rhs_F and x = 0 outside the film set; ``rhs`` is (n,) or (n, k) over all unknowns
         (k right-hand sides solved at once)."""
         rhs = np.asarray(rhs, float)
+        if self.schur is None and self.base.size == rhs.shape[0]:  # the whole set (Gumbel): no gather, no scatter
+            return self.lu.solve(rhs)
         u = self.lu.solve(rhs[self.base])
         out = np.zeros(rhs.shape)
         if self.schur is None:
@@ -171,37 +173,45 @@ def pcg(
     relative residual is below ``tolerance``. Returns (x, triangular solve columns spent, all converged)."""
     rhs = np.asarray(rhs, float)
     vector = rhs.ndim == 1
-    b = np.where(film[:, None], rhs.reshape(rhs.shape[0], -1), 0.0)
-    out = ~film
+    b = rhs.reshape(rhs.shape[0], -1)
+    out = None if film.all() else ~film
+    if out is not None:
+        b = np.where(film[:, None], b, 0.0)
 
     def apply(v: np.ndarray) -> np.ndarray:
         y = matrix @ v
-        y[out] = 0.0
+        if out is not None:
+            y[out] = 0.0
         return y
+
+    def norms(v: np.ndarray) -> np.ndarray:
+        return np.sqrt(np.einsum("ij,ij->j", v, v))
 
     x = np.zeros_like(b)
     r = b.copy()
-    target = tolerance * np.linalg.norm(b, axis=0)
-    done = np.linalg.norm(r, axis=0) <= target
+    target = tolerance * norms(b)
+    done = norms(r) <= target
     solves = 0
-    p = np.zeros_like(b)
-    rz = np.ones(b.shape[1])
+    p = None
+    rz = None
     for _ in range(max_iterations):
         if done.all():
             break
-        z = np.zeros_like(b)
-        z[:, ~done] = np.reshape(precondition(r[:, ~done]), (b.shape[0], -1))
-        solves += int((~done).sum())
+        active = ~done
+        if active.all():
+            z = np.reshape(precondition(r), b.shape)
+        else:  # converged columns stop: their step is zero from here on
+            z = np.zeros_like(b)
+            z[:, active] = np.reshape(precondition(r[:, active]), (b.shape[0], -1))
+        solves += int(active.sum())
         rz_new = np.einsum("ij,ij->j", r, z)
-        beta = np.where(done, 0.0, rz_new / np.where(done, 1.0, rz))
-        p = z + beta * p
+        p = z if p is None else z + np.where(active, rz_new / np.where(active, rz, 1.0), 0.0) * p
         ap = apply(p)
-        pap = np.einsum("ij,ij->j", p, ap)
-        alpha = np.where(done, 0.0, rz_new / np.where(done, 1.0, pap))
+        alpha = np.where(active, rz_new / np.where(active, np.einsum("ij,ij->j", p, ap), 1.0), 0.0)
         x += alpha * p
         r -= alpha * ap
-        rz = np.where(done, 1.0, rz_new)
-        done |= np.linalg.norm(r, axis=0) <= target
+        rz = np.where(active, rz_new, 1.0)
+        done |= norms(r) <= target
     converged = bool(done.all())
     return (x[:, 0] if vector else x), solves, converged
 
