@@ -194,26 +194,32 @@ def _face_terms(problem, state, speed, rotor_shift, derivative):
     return faces, per_surface
 
 
+def _previous(a: np.ndarray) -> np.ndarray:
+    """a at node j − 1 along θ (periodic; the second-to-last axis): np.roll(a, 1, axis=-2) without its overhead."""
+    return np.concatenate((a[..., -1:, :], a[..., :-1, :]), axis=-2)
+
+
 def stencil_residual(
     faces: FaceCoefficients, pressure: np.ndarray, grid: Grid, velocity: tuple[float, float] = (0.0, 0.0)
 ) -> np.ndarray:
     """A p − b of the discrete equation at every node, (n_theta, n_z), for a full field ``pressure`` (Pa).
 
     Meaningful on the unknown rows only (interior planes outside grooves). Linear in the face coefficients, so
-    applied to coefficient *derivatives* it gives the derivative of the residual.
+    applied to coefficient *derivatives* it gives the derivative of the residual. The coefficient arrays may carry
+    leading axes (several derivatives at once, e.g. (k, n_theta, n_z)); the result then has them too.
     """
     p = np.asarray(pressure, float)
     gt, gz = faces.g_theta, faces.g_z
-    out = np.zeros_like(p)
-    flux_t = gt * (np.roll(p, -1, axis=0) - p)  # east face of node j
-    out -= flux_t - np.roll(flux_t, 1, axis=0)
+    east = np.concatenate((p[1:], p[:1]), axis=0)
+    flux_t = gt * (east - p)  # east face of node j
+    out = _previous(flux_t) - flux_t
     flux_z = gz * (p[:, 1:] - p[:, :-1])  # (n_t, n_z-1): face i+½
-    out[:, 1:-1] -= flux_z[:, 1:] - flux_z[:, :-1]
+    out[..., 1:-1] -= flux_z[..., 1:] - flux_z[..., :-1]
     c0 = faces.c0
     vx, vy = velocity
     if vx or vy:
         c0 = c0 + faces.rotor * (vx * np.sin(grid.theta_half) - vy * np.cos(grid.theta_half))[:, None]
-    out -= (c0 - np.roll(c0, 1, axis=0)) / grid.dtheta
+    out -= (c0 - _previous(c0)) / grid.dtheta
     return out
 
 

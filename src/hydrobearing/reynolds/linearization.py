@@ -67,14 +67,12 @@ def force_sensitivity(solution: PressureSolution, velocity: bool = True) -> Forc
     base = solution.raw_pressure
     gradient = solution.force_gradient()[1]
     unknown = op.free >= 0
-    columns = []
-    for k in range(2):
-        derivative = _along(
-            per_surface,
-            np.broadcast_to(t_grad[k], grid.shape),
-            np.broadcast_to(z_grad[k], (grid.n_theta, grid.n_z - 1)),
-        )
-        columns.append(-stencil_residual(derivative, base, grid, solution.velocity).ravel()[unknown])
+    # Both directions at once: the coefficient derivatives stacked on a leading axis (x, y).
+    dt, dz = np.empty((2, *grid.shape)), np.empty((2, *per_surface.g_z.shape))
+    dt[0], dt[1], dz[0], dz[1] = t_grad[0], t_grad[1], z_grad[0], z_grad[1]
+    derivative = _along(per_surface, dt, dz)
+    residuals = stencil_residual(derivative, base, grid, solution.velocity).reshape(2, -1)
+    columns = [-residuals[0, unknown], -residuals[1, unknown]]
     if velocity:
         columns += [op.rhs_squeeze_x, op.rhs_squeeze_y]
     # All right-hand sides in one block solve: one pass through the factor (or one block CG) instead of 2–4.

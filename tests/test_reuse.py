@@ -1,0 +1,134 @@
+"""Work reuse in a sample (equilibrium + K + C): a nearby factor preconditioning the next pressure solve, the
+exact factor kept for the coefficients, the counts, and K and C against the implementation before the reuse."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from hydrobearing.dynamics.coefficients import dynamic_coefficients
+from hydrobearing.dynamics.equilibrium import find_equilibrium
+from hydrobearing.geometry import Bearing, Elliptical, Groove
+from hydrobearing.reynolds.factor import FilmFactor, IterativeFactor
+from hydrobearing.reynolds.fluid import Fluid
+from hydrobearing.reynolds.grid import Grid
+from hydrobearing.reynolds.linearization import force_sensitivity
+from hydrobearing.reynolds.loads import film_force
+from hydrobearing.reynolds.options import ModelOptions
+from hydrobearing.reynolds.pressure import solve_pressure
+from hydrobearing.reynolds.problem import FilmProblem
+from hydrobearing.studies.sweep import ELLIPTICAL_OPERATION, paper_case
+
+CAVITATION = ("gumbel", "reynolds")
+#: A preconditioned solve is converged to a relative residual of 1e-14: its field agrees with the direct solve
+#: to ~1e-15 of its largest value (measured), its force and sensitivities to ~1e-13.
+REUSE_TOL = 1e-11
+#: K, C, ε and φ against the values of the implementation before this reuse (main at 2219aba: central
+#: differences of the film functions, bisected start, a factorization per Newton iterate). Both are converged
+#: to |f + W| / W ≤ 1e-10; the Newton path differs, so the equilibria differ by ~1e-10 of the clearance.
+BEFORE_TOL = 1e-8
+BEFORE = {
+    # ε, φ (rad), K (N/m) xx, xy, yx, yy, C (N s/m) xx, xy, yx, yy
+    ("gumbel", (64, 16)): (
+        0.3253910755655529,
+        1.5727582319621825,
+        1220026.8054393162,
+        6329092.232507711,
+        -4583806.077466831,
+        5381068.872576982,
+        41132.2382972908,
+        6939.915970992364,
+        3670.836503630663,
+        45924.521052312506,
+    ),
+    ("reynolds", (128, 32)): (
+        0.28645098264024954,
+        1.4733225421886205,
+        1503806.1556373257,
+        4781355.7708108835,
+        -4347327.854580204,
+        6323788.59193893,
+        27722.146290188437,
+        8629.61883754088,
+        8667.687676451693,
+        45736.69828801693,
+    ),
+}
+
+
+def _case(cavitation, grid=None):
+    return paper_case("elliptical", preload=0.4, cavitation=cavitation, grid=grid, **ELLIPTICAL_OPERATION)
+
+
+@pytest.mark.parametrize("cavitation", CAVITATION)
+@pytest.mark.parametrize("step", [1e-6, 1e-4])
+def test_reused_factor_solves_the_new_system(cavitation, step):
+    """A pressure solve preconditioned with a nearby factor: no factorization, and the same field, force and
+    sensitivities as a direct solve of the new system."""
+    case = _case(cavitation)
+    problem, speed = case.problem, case.speed
+    base = find_equilibrium(problem, speed, case.load).solution
+    state = base.state.moved(step * problem.bearing.clearance, -0.5 * step * problem.bearing.clearance)
+    direct = solve_pressure(problem, state, speed, start=base)
+    reused = solve_pressure(problem, state, speed, start=base, reuse_factor=True)
+    assert isinstance(reused.factor, IterativeFactor) and isinstance(direct.factor, FilmFactor)
+    assert reused.factorizations == 0 and reused.solves > 1
+    assert np.array_equal(reused.active, direct.active)
+    scale = np.abs(direct.pressure).max()
+    assert np.abs(reused.pressure - direct.pressure).max() <= REUSE_TOL * scale
+    f_d, f_r = film_force(direct), film_force(reused)
+    assert np.abs(f_r - f_d).max() <= REUSE_TOL * np.abs(f_d).max()
+    s_d, s_r = force_sensitivity(direct), force_sensitivity(reused)
+    for a, b in ((s_r.position, s_d.position), (s_r.velocity, s_d.velocity)):
+        assert np.abs(a - b).max() <= REUSE_TOL * np.abs(b).max()
+    assert s_d.solves == 4 and s_r.solves > 4 and s_r.factorizations == 0
+
+
+def test_reuse_needs_the_same_problem():
+    """A start from another problem (here another grid) passes its cavitated set on, never its factor."""
+    case = _case("reynolds")
+    coarse = case.problem.on_grid(Grid(64, 16, case.bearing.length))
+    start = find_equilibrium(coarse, case.speed, case.load).solution
+    s = solve_pressure(case.problem, start.state, case.speed, start=start, reuse_factor=True)
+    assert isinstance(s.factor, FilmFactor) and s.factorizations >= 1
+
+
+@pytest.mark.parametrize("cavitation", CAVITATION)
+def test_equilibrium_ends_on_an_exact_factor(cavitation):
+    """The equilibrium's solution carries an exact factorization, so K and C cost four triangular solves and no
+    factorization; its counts add up over the Newton iterates."""
+    case = _case(cavitation)
+    eq = find_equilibrium(case.problem, case.speed, case.load)
+    assert eq.converged and isinstance(eq.solution.factor, FilmFactor)
+    kc = dynamic_coefficients(eq.solution)
+    assert (kc.pressure_solves, kc.factorizations, kc.linear_solves) == (0, 0, 4)
+    assert eq.factorizations <= eq.pressure_solves * (3 if cavitation == "reynolds" else 1)
+    assert eq.linear_solves >= eq.pressure_solves + 2 * eq.iterations
+
+
+@pytest.mark.parametrize(("cavitation", "grid"), list(BEFORE))
+def test_sample_equals_the_implementation_before(cavitation, grid):
+    """A cold-start sample (ε, φ, K, C) on the paper's elliptical case at each model's default grid matches the
+    values of the previous implementation to 1e-8 relative, term by term."""
+    case = _case(cavitation, grid)
+    eq = find_equilibrium(case.problem, case.speed, case.load)
+    kc = dynamic_coefficients(eq.solution)
+    got = np.concatenate([[eq.eccentricity_ratio, eq.attitude_angle], kc.stiffness.ravel(), kc.damping.ravel()])
+    ref = np.array(BEFORE[(cavitation, grid)])
+    assert np.abs(got / ref - 1.0).max() < BEFORE_TOL
+
+
+def test_grooved_bore_sample_reuses_and_ends_exact():
+    """The grooved lemon bore (Reynolds, groove edges within the cell) at 96 x 24 (nested-iteration start):
+    converged, exact final factor, K and C equal to those of a fresh direct solve at the same state."""
+    gap = math.radians(12.0)
+    bearing = Bearing(Elliptical(0.015, 90e-6, 0.4), 0.02, (Groove(0.0, gap), Groove(math.pi, gap)))
+    problem = FilmProblem(bearing, Fluid(0.05449, 870.0), Grid(96, 24, 0.02), ModelOptions(cavitation="reynolds"))
+    eq = find_equilibrium(problem, 261.8, 100.0)
+    assert eq.converged and isinstance(eq.solution.factor, FilmFactor)
+    kc = dynamic_coefficients(eq.solution)
+    fresh = dynamic_coefficients(solve_pressure(problem, eq.solution.state, 261.8, start=eq.solution))
+    for a, b in ((kc.stiffness, fresh.stiffness), (kc.damping, fresh.damping)):
+        assert np.abs(a - b).max() <= REUSE_TOL * np.abs(b).max()
