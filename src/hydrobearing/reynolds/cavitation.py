@@ -35,7 +35,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .._checks import check_choice
-from .factor import FilmFactor, IterativeFactor, bordered_only, exact_factor, factor_film, pcg
+from .factor import FilmFactor, IterativeFactor, bordered_only, exact_factor, factor_film, pcg, symmetric_csr
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,7 +79,7 @@ def solve_complementarity(
     a new factorization; when that does not converge in a few solves the iteration factorizes as without it.
     """
     n = matrix.shape[0]
-    csr = sp.csr_matrix(matrix)
+    csr = symmetric_csr(matrix)
     shifted = rhs - lower * (csr @ np.ones(n))
     factorizations = solves = 0
     factor = None

@@ -110,6 +110,31 @@ class FilmFactor:
         return out
 
 
+def symmetric_csr(matrix: sp.spmatrix) -> sp.csr_matrix:
+    """``matrix`` (symmetric) as CSR. A CSC matrix's arrays are, read by rows, those of its transpose, which for a
+    symmetric matrix is itself: no conversion is made (the assembly's matrices are symmetric to the bit)."""
+    if sp.isspmatrix_csc(matrix) and matrix.has_sorted_indices:
+        return sp.csr_matrix((matrix.data, matrix.indices, matrix.indptr), shape=matrix.shape)
+    return sp.csr_matrix(matrix)
+
+
+def principal_submatrix(matrix: sp.spmatrix, keep: np.ndarray) -> sp.csc_matrix:
+    """A[keep][:, keep] of a symmetric ``matrix`` as CSC (``keep`` (n,) bool), by masking its entries: the same
+    matrix as sparse fancy indexing (which costs more than a factorization on the default grids), and, being
+    symmetric, its CSR arrays are its CSC arrays."""
+    csr = matrix if sp.isspmatrix_csr(matrix) else symmetric_csr(matrix)
+    if not csr.has_sorted_indices:
+        csr = csr.sorted_indices()
+    n = csr.shape[0]
+    rows = np.repeat(np.arange(n), np.diff(csr.indptr))
+    mask = keep[rows] & keep[csr.indices]
+    index = np.cumsum(keep) - 1
+    m = int(index[-1] + 1) if n else 0
+    indptr = np.zeros(m + 1, dtype=csr.indptr.dtype)
+    np.cumsum(np.bincount(index[rows[mask]], minlength=m), out=indptr[1:])
+    return sp.csc_matrix((csr.data[mask], index[csr.indices[mask]].astype(csr.indices.dtype), indptr), shape=(m, m))
+
+
 def factor_film(matrix: sp.spmatrix, film: np.ndarray, previous: FilmFactor | None = None) -> FilmFactor:
     """A :class:`FilmFactor` of ``matrix`` (symmetric; CSR is fastest to slice) on ``film`` (n,) bool.
 
@@ -128,7 +153,7 @@ def factor_film(matrix: sp.spmatrix, film: np.ndarray, previous: FilmFactor | No
     base = np.flatnonzero(film)
     # The whole set (Gumbel, the unconstrained start) needs no slicing: sparse fancy indexing costs more than the
     # factorization of a small grid.
-    lu = factorize(matrix if base.size == film.size else matrix.tocsr()[base][:, base])
+    lu = factorize(matrix if base.size == film.size else principal_submatrix(matrix, film))
     empty = np.zeros(0, np.int64)
     return FilmFactor(matrix, film, base, lu, empty, empty, None, None, None, factorizations=1, solves=0)
 
