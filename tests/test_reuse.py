@@ -132,3 +132,21 @@ def test_grooved_bore_sample_reuses_and_ends_exact():
     fresh = dynamic_coefficients(solve_pressure(problem, eq.solution.state, 261.8, start=eq.solution))
     for a, b in ((kc.stiffness, fresh.stiffness), (kc.damping, fresh.damping)):
         assert np.abs(a - b).max() <= REUSE_TOL * np.abs(b).max()
+
+
+def test_principal_submatrix_and_symmetric_csr_equal_scipy():
+    """The masked principal submatrix and the conversion-free CSR equal scipy's fancy indexing and tocsr on the
+    grooved operator (groove edges scale some couplings, which must stay symmetric)."""
+    from hydrobearing.geometry.rotor import RotorState
+    from hydrobearing.reynolds.assembly import assemble
+    from hydrobearing.reynolds.factor import principal_submatrix, symmetric_csr
+
+    gap = math.radians(12.0)
+    bearing = Bearing(Elliptical(0.015, 90e-6, 0.4), 0.02, (Groove(0.0, gap), Groove(math.pi, gap)))
+    problem = FilmProblem(bearing, Fluid(0.05449, 870.0), Grid(64, 16, 0.02), ModelOptions(cavitation="reynolds"))
+    matrix = assemble(problem, RotorState(2e-5, -1e-6), 261.8).matrix
+    assert abs(matrix - matrix.T).max() == 0.0
+    assert (symmetric_csr(matrix) != matrix.tocsr()).nnz == 0
+    keep = np.random.default_rng(3).random(matrix.shape[0]) < 0.6
+    sub = principal_submatrix(matrix, keep)
+    assert sub.format == "csc" and (sub != matrix.tocsr()[keep][:, keep]).nnz == 0
