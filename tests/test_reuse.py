@@ -1,5 +1,6 @@
-"""Work reuse in a sample (equilibrium + K + C): a nearby factor preconditioning the next pressure solve, the
-exact factor kept for the coefficients, the counts, and K and C against the implementation before the reuse."""
+"""Work reuse: a nearby factor preconditioning a pressure solve (the least-squares coefficients), the exact
+factor kept for the perturbation coefficients, the counts, and a sample (equilibrium + K + C) against the
+implementation before this work."""
 
 from __future__ import annotations
 
@@ -150,3 +151,28 @@ def test_principal_submatrix_and_symmetric_csr_equal_scipy():
     keep = np.random.default_rng(3).random(matrix.shape[0]) < 0.6
     sub = principal_submatrix(matrix, keep)
     assert sub.format == "csc" and (sub != matrix.tocsr()[keep][:, keep]).nnz == 0
+
+
+@pytest.mark.parametrize("cavitation", CAVITATION)
+def test_least_squares_reuses_the_base_factor(cavitation):
+    """The least-squares method's 32 solves reuse the base factor (no factorization) and give the K and C of
+    direct solves to 1e-10."""
+    from hydrobearing.dynamics import coefficients
+
+    sol = find_equilibrium(_case(cavitation).problem, _case(cavitation).speed, _case(cavitation).load).solution
+    reused = dynamic_coefficients(sol, "least-squares")
+    assert (reused.pressure_solves, reused.factorizations) == (32, 0)
+    plain = coefficients.solve_pressure
+
+    def direct(*args, **kwargs):
+        kwargs["reuse_factor"] = False
+        return plain(*args, **kwargs)
+
+    coefficients.solve_pressure = direct
+    try:
+        ref = dynamic_coefficients(sol, "least-squares")
+    finally:
+        coefficients.solve_pressure = plain
+    assert ref.factorizations == 32
+    for a, b in ((reused.stiffness, ref.stiffness), (reused.damping, ref.damping)):
+        assert np.abs(a - b).max() <= 1e-10 * np.abs(b).max()

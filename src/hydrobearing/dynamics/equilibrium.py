@@ -3,14 +3,10 @@
 Newton's method on F(q) = f(q) + W = 0 (W the load vector on the rotor), with the film stiffness
 −∂f/∂q from the linearized Reynolds equation (:mod:`hydrobearing.reynolds.linearization`) as the Jacobian: one
 factorization and two triangular solves per iteration, no blind finite differences of the nonlinear
-problem. Once the steps are small the previous iterate's factor preconditions an iterative solve of the next
-pressure field (:class:`~hydrobearing.reynolds.factor.IterativeFactor`, a few triangular solves instead of a
-factorization); the iterate predicted to be the last, whose factor the dynamic coefficients reuse, is
-factorized exactly (and re-solved so, should a reused iterate converge unexpectedly). Steps are limited to a
-trust radius and backtracked until the rotor stays strictly inside the film (h_min above a floor) and |F|
-decreases. The start is a closed-form estimate for a plain bearing (short- and long-bearing load capacities
-combined), capped to the gap of the actual bore along its direction, so elliptical, worn and grooved bores
-start inside their own film.
+problem. Steps are limited to a trust radius and backtracked until the rotor stays strictly inside the
+film (h_min above a floor) and |F| decreases. The start is a closed-form estimate for a plain bearing
+(short- and long-bearing load capacities combined), capped to the gap of the actual bore along its
+direction, so elliptical, worn and grooved bores start inside their own film.
 """
 
 from __future__ import annotations
@@ -27,7 +23,6 @@ from ..errors import ContactError, InvalidParameterError, LoadCapacityError
 from ..geometry.grooves import Groove
 from ..geometry.rotor import RotorState
 from ..reynolds.assembly import grid_surfaces
-from ..reynolds.factor import IterativeFactor
 from ..reynolds.grid import Grid
 from ..reynolds.linearization import force_sensitivity
 from ..reynolds.loads import film_force
@@ -40,9 +35,6 @@ MIN_FILM_FRACTION = 2e-3
 #: Largest Newton step, as a fraction of the clearance (a trust radius).
 MAX_STEP_FRACTION = 0.25
 MAX_BACKTRACKS = 12
-#: Factor reuse between Newton iterates: tried only once the residual |f + W| / W is below this (the steps are
-#: then ≲ 1e-2 F, where preconditioned CG converges in ≲ 8 solves; measured on the paper's cases).
-REUSE_BELOW_RESIDUAL = 1e-3
 #: The nested-iteration start: a grid 4× coarser each way (not below 32 × 8), solved to this residual.
 COARSE_FACTOR = 4
 COARSE_TOLERANCE = 1e-6
@@ -241,7 +233,6 @@ def find_equilibrium(
     tilt: tuple[float, float] | None = None,
     tolerance: float = 1e-10,
     max_iterations: int = 50,
-    exact_factor: bool = True,
 ) -> EquilibriumResult:
     """Rotor position where the film force balances ``load`` (N) acting at ``load_angle`` (rad) on the rotor.
 
@@ -254,9 +245,6 @@ def find_equilibrium(
     tilt : (dx/dz, dy/dz) of the rotor when there is no ``initial`` state (default aligned); given with
         ``initial`` it must equal that state's tilt
     tolerance : target residual |f + W| / W
-    exact_factor : the returned solution carries an exact factorization of its system (what the dynamic
-        coefficients reuse with one triangular solve per column); False lets it keep a preconditioned iterative
-        one when the last iterate reused a factor (enough for a start on another grid)
 
     Raises
     ------
@@ -300,7 +288,6 @@ def find_equilibrium(
                     initial=q,
                     tolerance=COARSE_TOLERANCE,
                     max_iterations=max_iterations,
-                    exact_factor=False,
                 )
             except (LoadCapacityError, ContactError):
                 coarse = None
@@ -316,8 +303,8 @@ def find_equilibrium(
                     grid = start_problem.grid
                     start_message = f" (started from a {grid.n_theta}x{grid.n_z} grid)"
 
-    def solve(state: RotorState, previous: PressureSolution | None, reuse: bool = False) -> PressureSolution:
-        s = solve_pressure(problem, state, speed, start=previous, reuse_factor=reuse)
+    def solve(state: RotorState, previous: PressureSolution | None) -> PressureSolution:
+        s = solve_pressure(problem, state, speed, start=previous)
         counts["pressure"] += 1
         counts["factorizations"] += s.factorizations
         counts["linear"] += s.solves
@@ -336,10 +323,6 @@ def find_equilibrium(
         sens = force_sensitivity(sol, velocity=False)
         counts["linear"] += sens.solves
         counts["factorizations"] += sens.factorizations
-        # Quadratic convergence: the next residual is about κ r², κ from the last two iterates (1 before that).
-        kappa = history[-1] / history[-2] ** 2 if len(history) > 1 and history[-2] > 0 else 1.0
-        last_expected = kappa * residual**2 <= tolerance
-        reuse = residual < REUSE_BELOW_RESIDUAL and not (exact_factor and last_expected)
         stiffness = -sens.position
         try:
             step = np.linalg.solve(stiffness, residual_vec)
@@ -362,7 +345,7 @@ def find_equilibrium(
                 step *= 0.5
                 continue
             try:
-                trial_sol = solve(trial, sol, reuse)
+                trial_sol = solve(trial, sol)
             except ContactError:
                 step *= 0.5
                 continue
@@ -378,13 +361,6 @@ def find_equilibrium(
         if not accepted:
             message = f"line search failed at residual {residual:.3g}"
             break
-        converged = residual <= tolerance and sol.converged
-    if converged and exact_factor and isinstance(sol.factor, IterativeFactor):
-        # A reused iterate converged before it was expected to: factorize its system for the coefficients.
-        sol = solve(sol.state, sol)
-        residual_vec = film_force(sol) + load_vec
-        residual = float(np.linalg.norm(residual_vec) / w)
-        history[-1] = residual
         converged = residual <= tolerance and sol.converged
     if not sol.converged:
         converged = False

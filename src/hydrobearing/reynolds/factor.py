@@ -15,12 +15,12 @@ The result is the exact solution of the new system to rounding — nothing is it
 
 A is symmetric (the finite-volume operator), which the elimination uses (A_G0 = A_0Gᵀ).
 
-Between nearby rotor states (the late Newton steps of an equilibrium) the matrix changes by a relative amount
-of the order of the step over the film, and an exact factor of the previous matrix is a preconditioner that
-conjugate gradients (the film matrices are symmetric positive definite) turn into the new solution in a few
-triangular solves instead of a factorization: :class:`IterativeFactor`. It is converged to a relative residual of
-:data:`PCG_TOLERANCE` (measured: the solution then agrees with a direct solve to ~1e-15 relative), or not used
-(:func:`pcg` says so and the caller factorizes).
+Between nearby rotor states (the small displacements of the least-squares coefficients) the matrix changes by a
+relative amount of the order of the displacement over the film, and an exact factor of the previous matrix is a
+preconditioner that conjugate gradients (the film matrices are symmetric positive definite) turn into the new
+solution in a few triangular solves instead of a factorization: :class:`IterativeFactor`. It is converged to a
+relative residual of :data:`PCG_TOLERANCE` (measured: the solution then agrees with a direct solve to ~1e-15
+relative), or not used (:func:`pcg` says so and the caller factorizes).
 """
 
 from __future__ import annotations
@@ -38,8 +38,10 @@ from scipy.sparse.linalg import splu
 MAX_BORDER = 32
 #: Preconditioned conjugate gradients (:func:`pcg`): the relative residual ‖b − A x‖ / ‖b‖ of a converged column,
 #: and the iterations allowed before a factorization pays. Measured on the paper's elliptical case at 64 × 16
-#: (the factor of the previous Newton iterate preconditioning the next): 2 iterations after a step of 1e-7 F,
-#: 4 after 2e-4 F, 8 after 8e-3 F, 15 after 4e-2 F; a factorization there costs ~25 single-column solves.
+#: (the factor at one state preconditioning a state displaced by δ): 2 iterations at δ = 1e-7 F, 4 at 2e-4 F,
+#: 8 at 8e-3 F, 15 at 4e-2 F; a factorization there costs ~25 single-column solves. Between the iterates of
+#: the equilibrium's Newton method (δ ≳ 1e-4 F, two more right-hand sides for its Jacobian) this did not pay:
+#: measured 5–20 % slower per sample than a factorization per iterate, so the equilibrium does not use it.
 PCG_TOLERANCE = 1e-14
 PCG_MAX_ITERATIONS = 8
 

@@ -133,7 +133,7 @@ def solve_pressure(
     spinning at ``speed`` ω (rad/s). ``start``, a solution of the same problem nearby, warm-starts the cavitation
     solve (what it passes on is the cavitation strategy's choice). With ``reuse_factor`` and a ``start`` of the same
     problem, the start's factor may precondition an iterative solve instead of a new factorization (for small
-    steps, such as the late Newton steps of an equilibrium; the solution's ``factor`` is then an
+    steps, such as the displacements of the least-squares coefficients; the solution's ``factor`` is then an
     :class:`~hydrobearing.reynolds.factor.IterativeFactor` and its linearized solves iterate too).
 
     Raises :class:`~hydrobearing.errors.ContactError` if the rotor touches the stator.
