@@ -14,11 +14,18 @@ once as one multi-column solve; each right-hand side then costs one triangular s
 The result is the exact solution of the new system to rounding — nothing is iterated or relaxed.
 
 A is symmetric (the finite-volume operator), which the elimination uses (A_G0 = A_0Gᵀ).
+
+Between nearby rotor states (the small displacements of the least-squares coefficients) the matrix changes by a
+relative amount of the order of the displacement over the film, and an exact factor of the previous matrix is a
+preconditioner that conjugate gradients (the film matrices are symmetric positive definite) turn into the new
+solution in a few triangular solves instead of a factorization: :class:`IterativeFactor`. It is converged to a
+relative residual of :data:`PCG_TOLERANCE` (measured: the solution then agrees with a direct solve to ~1e-15
+relative), or not used (:func:`pcg` says so and the caller factorizes).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg as la
@@ -29,6 +36,14 @@ from scipy.sparse.linalg import splu
 #: 128 × 32 (3,840 unknowns): a SuperLU factorization of the film system costs as much as ~40 single-column
 #: triangular solves, and a 32-column solve plus the dense m × m work stays below half of that.
 MAX_BORDER = 32
+#: Preconditioned conjugate gradients (:func:`pcg`): the relative residual ‖b − A x‖ / ‖b‖ of a converged column,
+#: and the iterations allowed before a factorization pays. Measured on the paper's elliptical case at 64 × 16
+#: (the factor at one state preconditioning a state displaced by δ): 2 iterations at δ = 1e-7 F, 4 at 2e-4 F,
+#: 8 at 8e-3 F, 15 at 4e-2 F; a factorization there costs ~25 single-column solves. Between the iterates of
+#: the equilibrium's Newton method (δ ≳ 1e-4 F, two more right-hand sides for its Jacobian) this did not pay:
+#: measured 5–20 % slower per sample than a factorization per iterate, so the equilibrium does not use it.
+PCG_TOLERANCE = 1e-14
+PCG_MAX_ITERATIONS = 8
 
 
 def factorize(matrix: sp.spmatrix):
@@ -71,10 +86,17 @@ class FilmFactor:
     def border_size(self) -> int:
         return int(self.added.size + self.removed.size)
 
+    def solve_counted(self, rhs: np.ndarray) -> tuple[np.ndarray, int, int]:
+        """(:meth:`solve`, triangular solve columns, factorizations): one column per right-hand side, none."""
+        rhs = np.asarray(rhs, float)
+        return self.solve(rhs), 1 if rhs.ndim == 1 else rhs.shape[1], 0
+
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         """x with A_FF x_F = rhs_F and x = 0 outside the film set; ``rhs`` is (n,) or (n, k) over all unknowns
         (k right-hand sides solved at once)."""
         rhs = np.asarray(rhs, float)
+        if self.schur is None and self.base.size == rhs.shape[0]:  # the whole set (Gumbel): no gather, no scatter
+            return self.lu.solve(rhs)
         u = self.lu.solve(rhs[self.base])
         out = np.zeros(rhs.shape)
         if self.schur is None:
@@ -88,6 +110,31 @@ class FilmFactor:
         out[self.base] = x0
         out[self.added] = y[:g]
         return out
+
+
+def symmetric_csr(matrix: sp.spmatrix) -> sp.csr_matrix:
+    """``matrix`` (symmetric) as CSR. A CSC matrix's arrays are, read by rows, those of its transpose, which for a
+    symmetric matrix is itself: no conversion is made (the assembly's matrices are symmetric to the bit)."""
+    if sp.isspmatrix_csc(matrix) and matrix.has_sorted_indices:
+        return sp.csr_matrix((matrix.data, matrix.indices, matrix.indptr), shape=matrix.shape)
+    return sp.csr_matrix(matrix)
+
+
+def principal_submatrix(matrix: sp.spmatrix, keep: np.ndarray) -> sp.csc_matrix:
+    """A[keep][:, keep] of a symmetric ``matrix`` as CSC (``keep`` (n,) bool), by masking its entries: the same
+    matrix as sparse fancy indexing (which costs more than a factorization on the default grids), and, being
+    symmetric, its CSR arrays are its CSC arrays."""
+    csr = matrix if sp.isspmatrix_csr(matrix) else symmetric_csr(matrix)
+    if not csr.has_sorted_indices:
+        csr = csr.sorted_indices()
+    n = csr.shape[0]
+    rows = np.repeat(np.arange(n), np.diff(csr.indptr))
+    mask = keep[rows] & keep[csr.indices]
+    index = np.cumsum(keep) - 1
+    m = int(index[-1] + 1) if n else 0
+    indptr = np.zeros(m + 1, dtype=csr.indptr.dtype)
+    np.cumsum(np.bincount(index[rows[mask]], minlength=m), out=indptr[1:])
+    return sp.csc_matrix((csr.data[mask], index[csr.indices[mask]].astype(csr.indices.dtype), indptr), shape=(m, m))
 
 
 def factor_film(matrix: sp.spmatrix, film: np.ndarray, previous: FilmFactor | None = None) -> FilmFactor:
@@ -108,7 +155,7 @@ def factor_film(matrix: sp.spmatrix, film: np.ndarray, previous: FilmFactor | No
     base = np.flatnonzero(film)
     # The whole set (Gumbel, the unconstrained start) needs no slicing: sparse fancy indexing costs more than the
     # factorization of a small grid.
-    lu = factorize(matrix if base.size == film.size else matrix.tocsr()[base][:, base])
+    lu = factorize(matrix if base.size == film.size else principal_submatrix(matrix, film))
     empty = np.zeros(0, np.int64)
     return FilmFactor(matrix, film, base, lu, empty, empty, None, None, None, factorizations=1, solves=0)
 
@@ -136,3 +183,112 @@ def _bordered(
     factor = la.lu_factor(schur, check_finite=False)
     border = np.ascontiguousarray(b[:, :g])
     return FilmFactor(matrix, film, base, lu, added, removed, border, z, factor, factorizations=0, solves=g + k)
+
+
+def pcg(
+    matrix: sp.spmatrix,
+    film: np.ndarray,
+    precondition,
+    rhs: np.ndarray,
+    *,
+    tolerance: float = PCG_TOLERANCE,
+    max_iterations: int = PCG_MAX_ITERATIONS,
+) -> tuple[np.ndarray, int, bool]:
+    """Solve A_FF x_F = rhs_F (x = 0 outside ``film``) by conjugate gradients preconditioned with ``precondition``
+    (r → M⁻¹ r over all unknowns, zero outside the film: a :meth:`FilmFactor.solve` of a nearby symmetric positive
+    definite matrix on the same set). ``rhs`` is (n,) or (n, k); the k columns iterate together, each until its
+    relative residual is below ``tolerance``. Returns (x, triangular solve columns spent, all converged)."""
+    rhs = np.asarray(rhs, float)
+    vector = rhs.ndim == 1
+    b = rhs.reshape(rhs.shape[0], -1)
+    out = None if film.all() else ~film
+    if out is not None:
+        b = np.where(film[:, None], b, 0.0)
+
+    def apply(v: np.ndarray) -> np.ndarray:
+        y = matrix @ v
+        if out is not None:
+            y[out] = 0.0
+        return y
+
+    def norms(v: np.ndarray) -> np.ndarray:
+        return np.sqrt(np.einsum("ij,ij->j", v, v))
+
+    x = np.zeros_like(b)
+    r = b.copy()
+    target = tolerance * norms(b)
+    done = norms(r) <= target
+    solves = 0
+    p = None
+    rz = None
+    for _ in range(max_iterations):
+        if done.all():
+            break
+        active = ~done
+        if active.all():
+            z = np.reshape(precondition(r), b.shape)
+        else:  # converged columns stop: their step is zero from here on
+            z = np.zeros_like(b)
+            z[:, active] = np.reshape(precondition(r[:, active]), (b.shape[0], -1))
+        solves += int(active.sum())
+        rz_new = np.einsum("ij,ij->j", r, z)
+        p = z if p is None else z + np.where(active, rz_new / np.where(active, rz, 1.0), 0.0) * p
+        ap = apply(p)
+        alpha = np.where(active, rz_new / np.where(active, np.einsum("ij,ij->j", p, ap), 1.0), 0.0)
+        x += alpha * p
+        r -= alpha * ap
+        rz = np.where(active, rz_new, 1.0)
+        done |= norms(r) <= target
+    converged = bool(done.all())
+    return (x[:, 0] if vector else x), solves, converged
+
+
+@dataclass(frozen=True, eq=False)
+class IterativeFactor:
+    """A solver for A_FF x = r on ``film`` of ``matrix`` by :func:`pcg`, preconditioned with ``preconditioner`` (an
+    exact :class:`FilmFactor` of a nearby matrix on the same set). ``factorizations`` is 0; ``solves`` counts the
+    triangular solve columns spent building it (the preconditioner's border). A right-hand side that does not
+    converge (not seen on the steps it is used for) is solved by factorizing A_FF once, counted by
+    :meth:`solve_counted`."""
+
+    matrix: sp.spmatrix
+    film: np.ndarray
+    preconditioner: FilmFactor
+    solves: int = 0
+    factorizations: int = 0
+    _exact: list = field(default_factory=list, repr=False, compare=False)
+
+    @property
+    def n(self) -> int:
+        return self.film.size
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        return self.solve_counted(rhs)[0]
+
+    def solve_counted(self, rhs: np.ndarray) -> tuple[np.ndarray, int, int]:
+        """(x, triangular solve columns, factorizations) for ``rhs`` (n,) or (n, k)."""
+        x, solves, converged = pcg(self.matrix, self.film, self.preconditioner.solve, rhs)
+        if converged:
+            return x, solves, 0
+        made = 0
+        if not self._exact:
+            self._exact.append(factor_film(self.matrix, self.film))
+            made = 1
+        x, more, _ = self._exact[0].solve_counted(rhs)
+        return x, solves + more, made
+
+
+def exact_factor(factor) -> FilmFactor:
+    """The exact :class:`FilmFactor` behind ``factor`` (itself, or an :class:`IterativeFactor`'s preconditioner)."""
+    return factor.preconditioner if isinstance(factor, IterativeFactor) else factor
+
+
+def bordered_only(previous: FilmFactor, film: np.ndarray) -> FilmFactor | None:
+    """An exact solver of ``previous.matrix`` on ``film`` that reuses ``previous``'s factorization (bordered), or
+    None when the sets differ by more than :data:`MAX_BORDER` nodes (it would need a factorization)."""
+    in_base = np.zeros(film.size, bool)
+    in_base[previous.base] = True
+    changed = int(np.count_nonzero(film != in_base))
+    if changed > MAX_BORDER:
+        return None
+    return factor_film(previous.matrix, film, previous=previous)

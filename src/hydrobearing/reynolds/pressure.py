@@ -7,7 +7,7 @@ equilibrium Newton step solve against it without a new factorization.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -18,6 +18,7 @@ from .fluid import Fluid
 from .grid import Grid
 from .options import ModelOptions
 from .problem import FilmProblem
+from .quadrature import load_force_and_gradient
 
 
 @dataclass(frozen=True, eq=False)
@@ -51,6 +52,25 @@ class PressureSolution:
     residual: float
     converged: bool
     message: str
+    #: Derived once on demand (the film force and its gradient in the nodal pressures, see :meth:`force_gradient`).
+    _derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def force_gradient(self) -> tuple[np.ndarray, np.ndarray]:
+        """(film force (2,) N, its gradient ∂f/∂p (2, n_theta, n_z) N/Pa) of the load-carrying pressure, evaluated
+        once per solution: the force of a Newton trial and the gradient of its linearization share one quadrature."""
+        if "force" not in self._derived:
+            op = self.operator
+            force, gradient = load_force_and_gradient(
+                self.raw_pressure - self.options.p_cav,
+                self.grid,
+                self.bearing.rotor_radius,
+                op.theta_edge,
+                op.prescribed,
+            )
+            for a in (force, gradient):
+                a.setflags(write=False)
+            self._derived["force"] = (force, gradient)
+        return self._derived["force"]
 
     @property
     def bearing(self) -> Bearing:
@@ -92,8 +112,13 @@ class PressureSolution:
 
     def solve_linear(self, rhs_free: np.ndarray) -> np.ndarray:
         """Solve the final system for new right-hand sides over all unknowns, (n_free,) or (n_free, k); the
-        result is zero outside ``active``. No factorization: one (block) pass through the kept factor."""
+        result is zero outside ``active``. No factorization: one (block) pass through the kept factor (or, for an
+        iterative factor, a few)."""
         return self.factor.solve(rhs_free)
+
+    def solve_linear_counted(self, rhs_free: np.ndarray) -> tuple[np.ndarray, int, int]:
+        """(:meth:`solve_linear`, triangular solve columns, factorizations) — the work it took."""
+        return self.factor.solve_counted(rhs_free)
 
 
 def solve_pressure(
@@ -102,10 +127,14 @@ def solve_pressure(
     speed: float,
     *,
     start: PressureSolution | None = None,
+    reuse_factor: bool = False,
 ) -> PressureSolution:
     """Solve the Reynolds equation of ``problem`` for the rotor in ``state`` (position m, tilt, velocity m/s),
     spinning at ``speed`` ω (rad/s). ``start``, a solution of the same problem nearby, warm-starts the cavitation
-    solve (what it passes on is the cavitation strategy's choice).
+    solve (what it passes on is the cavitation strategy's choice). With ``reuse_factor`` and a ``start`` of the same
+    problem, the start's factor may precondition an iterative solve instead of a new factorization (for small
+    steps, such as the displacements of the least-squares coefficients; the solution's ``factor`` is then an
+    :class:`~hydrobearing.reynolds.factor.IterativeFactor` and its linearized solves iterate too).
 
     Raises :class:`~hydrobearing.errors.ContactError` if the rotor touches the stator.
     """
@@ -113,6 +142,7 @@ def solve_pressure(
     op = assemble(problem, state, speed)
     model, options = problem.cavitation_model, problem.options
     warm = None if start is None else model.warm_start(start, problem)
+    reuse = start.factor if reuse_factor and start is not None and start.problem is problem else None
     result = model.solve(
         op.matrix,
         op.rhs(state.velocity),
@@ -120,6 +150,7 @@ def solve_pressure(
         tolerance=options.tolerance,
         max_iterations=options.max_iterations,
         start=warm,
+        reuse=reuse,
     )
     raw, pressure = op.expand(result.raw_pressure), op.expand(result.pressure)
     for a in (pressure, raw):
