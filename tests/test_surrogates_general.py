@@ -341,3 +341,41 @@ def test_uq_report_shows_the_surrogate_error_share(model, tmp_path):
     assert summary["surrogate_error_share"]["kxx"] == pytest.approx(share["kxx"], rel=1e-9)
     report = (tmp_path / "report.md").read_text()
     assert "surrogate_error_share" in report and "mean(σ_surrogate²) / var(output)" in report
+
+
+def test_adaptive_rounds_add_solved_rows_and_compare_with_plain_lhs(tmp_path):
+    """[adaptive]: one round on a tiny general dataset (32 x 8 grid) solves the picked candidates, adds them to
+    the training rows, refits, and scores a plain-LHS fit of the same size beside it; the curve is drawn."""
+    from pathlib import Path
+
+    from hydrobearing import datasets
+    from hydrobearing.fileio.toml import read_toml
+    from hydrobearing.surrogates.config import config_from_dict
+    from hydrobearing.surrogates.train_general import train_general
+
+    root = Path(__file__).resolve().parents[1]
+    data = read_toml(root / "datasets" / "general.toml", "dataset spec")
+    data["base"]["grid"] = {"n_theta": 32, "n_z": 8}
+    data["design"].update(samples=60, seed=3)
+    datasets.generate(datasets.load_spec(data), tmp_path / "data", workers=1, progress=False)
+    frame = datasets.load(tmp_path / "data")
+    config = config_from_dict(
+        {
+            "name": "tiny",
+            "surrogates": ["ensemble"],
+            "output_dir": str(tmp_path / "models"),
+            "data": {"dataset": str(tmp_path / "data")},
+            "split": {"validation": 0.2, "test": 0.2, "train_size": 20, "seed": 0},
+            "ensemble": {"members": 2, "seed": 0},
+            "nn": {"hidden_layers": [8, 8], "max_epochs": 3, "patience": 2, "optimizer": "lbfgs", "device": "cpu"},
+            "adaptive": {"rounds": 1, "samples_per_round": 6, "candidates": 40, "seed": 1, "workers": 1},
+        }
+    )
+    result = train_general(config, frame, tmp_path / "models", log=lambda _msg: None)
+    curve = result["curve"]
+    assert list(curve["stage"]) == ["initial", "adaptive 1", "plain lhs"]
+    assert list(curve["train_size"]) == [20, 26, 26]
+    assert result["sizes"]["train"] == 26 and result["solve_seconds"] > 0
+    assert (tmp_path / "models" / "adaptive_curve.png").stat().st_size > 10_000
+    saved = pd.read_csv(tmp_path / "models" / "adaptive_curve.csv")
+    assert saved["coefficient_p95"].between(0, 10).all()

@@ -127,3 +127,36 @@ def learning_curve_plot(curve: pd.DataFrame, path: str | os.PathLike, title: str
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def adaptive_curve_plot(curve: pd.DataFrame, path: str | os.PathLike, goal: dict[str, float], title: str = "") -> Path:
+    """Per-point K/C error on the test rows (95th percentile and maximum, %) against training rows: the
+    adaptive rounds beside plain LHS with the same number of rows.
+
+    ``curve`` has columns ``stage`` ("initial", "adaptive k", "plain lhs"), ``train_size``,
+    ``coefficient_p95``, ``coefficient_max`` (fractions); ``goal`` the targets ``coefficient_p95`` and
+    ``coefficient_max`` (fractions), drawn as horizontal lines.
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.0, 4.2))
+    first = curve[curve["stage"] == "initial"]
+    adaptive = pd.concat([first, curve[curve["stage"].str.startswith("adaptive")]]).sort_values("train_size")
+    plain = pd.concat([first, curve[curve["stage"] == "plain lhs"]]).sort_values("train_size")
+    for frame, label, color in ((adaptive, "adaptive rounds", "C0"), (plain, "plain LHS", "C1")):
+        if len(frame) < 2 and label == "plain LHS":
+            continue
+        ax.semilogy(frame["train_size"], 100 * frame["coefficient_p95"], "o-", color=color, label=f"{label}: p95")
+        ax.semilogy(frame["train_size"], 100 * frame["coefficient_max"], "s--", color=color, label=f"{label}: max")
+    ax.axhline(100 * goal["coefficient_p95"], color="0.4", ls=":", lw=1, label="goal p95")
+    ax.axhline(100 * goal["coefficient_max"], color="0.4", ls="-.", lw=1, label="goal max")
+    ax.set_xlabel("training rows")
+    ax.set_ylabel("K, C term error / matrix max on the test rows, %")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

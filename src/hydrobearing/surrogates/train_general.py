@@ -224,6 +224,13 @@ def train_general(
     result["errors"].to_csv(output_dir / "ensemble_test_point_errors.csv", index_label="row")
     curve_frame = pd.DataFrame(curve)
     curve_frame.to_csv(output_dir / "adaptive_curve.csv", index=False)
+    if len(curve_frame) > 1:
+        plots.adaptive_curve_plot(
+            curve_frame,
+            output_dir / "adaptive_curve.png",
+            metrics.GOAL,
+            title=f"{config.name}: adaptive rounds against plain LHS ({len(parts['test'])} test rows)",
+        )
     plots.parity_plot(
         parts["test"],
         result["predicted"],
