@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import DatasetError
+from ..runtime.executor import process_exists
 
 LOCK_NAME = ".lock"
 
@@ -34,16 +35,6 @@ class LockInfo:
     pid: int
     host: str
     started: str  # ISO 8601, UTC
-
-
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # exists, owned by someone else
-        return True
-    return True
 
 
 def read_lock(directory: str | Path) -> LockInfo | None:
@@ -115,7 +106,7 @@ def acquire(directory: str | Path) -> Path:
             continue
         holder = read_lock(directory)
         if holder is not None and (
-            holder.host != socket.gethostname() or (holder.pid != os.getpid() and _pid_alive(holder.pid))
+            holder.host != socket.gethostname() or (holder.pid != os.getpid() and process_exists(holder.pid))
         ):
             os.close(fd)
             raise _refusal(directory, path, holder)

@@ -23,7 +23,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import DatasetError, HydrobearingError
-from ..runtime.executor import open_executor
+from ..runtime.executor import open_executor, process_exists
 from . import store
 from .design import design_inputs
 from .evaluate import (
@@ -218,8 +218,6 @@ def generate(
 
 def _refuse_live_writer(out: Path, metadata: dict) -> None:
     """Refuse when the metadata names a running writer that is still alive here (its lock was deleted)."""
-    from .lock import _pid_alive
-
     for record in metadata.get("runs", []):
         pid, host = record.get("pid"), record.get("host")
         if (
@@ -227,7 +225,7 @@ def _refuse_live_writer(out: Path, metadata: dict) -> None:
             and isinstance(pid, int)
             and pid != os.getpid()
             and host == socket.gethostname()
-            and _pid_alive(pid)
+            and process_exists(pid)
         ):
             raise DatasetError(
                 f"dataset {out} is being written by process {pid} on {host} (started {record.get('started')}), "

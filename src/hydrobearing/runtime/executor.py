@@ -58,7 +58,7 @@ def exit_with_parent(parent_pid: int) -> None:
         if fd is not None:
             select.select([fd], [], [])
         else:
-            while _process_exists(parent_pid):
+            while process_exists(parent_pid):
                 time.sleep(PARENT_POLL_S)
         os._exit(1)
 
@@ -69,7 +69,8 @@ def exit_with_parent(parent_pid: int) -> None:
 PARENT_POLL_S = 1.0
 
 
-def _process_exists(pid: int) -> bool:
+def process_exists(pid: int) -> bool:
+    """Whether a process with this id exists on this host (owned by anyone)."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
