@@ -6,12 +6,16 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import InvalidParameterError
 from ..fileio import json as _json
 from ..names import INPUTS
 from .groups import QUERY_COLUMNS
 from .scaling import INPUTS as SURROGATE_INPUTS
+
+if TYPE_CHECKING:  # pandas is imported where a command needs it, to keep the CLI's start fast
+    import pandas as pd
 
 #: Query flags of ``predict``: one per input the surrogates take, from the table of names.
 _INPUT_FLAGS = {
@@ -186,12 +190,7 @@ def _predict(args: argparse.Namespace) -> int:
     result = pd.concat([extra, queries, predicted], axis=1)
     outside = int(result["outside_training_box"].sum())
     if args.output is not None:
-        out = Path(args.output)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        if out.suffix.lower() == ".parquet":
-            result.to_parquet(out, index=False)
-        else:
-            result.to_csv(out, index=False)
+        out = _write_table(result, args.output)
         # stdout stays machine-readable with --json: the summary goes to stderr then.
         stream = sys.stderr if args.json else sys.stdout
         print(f"wrote {len(result)} predictions to {out}", file=stream)
@@ -236,12 +235,7 @@ def _predict_general(model, args: argparse.Namespace) -> int:
     predicted = model.predict(full, outside="refuse" if args.refuse_outside else "flag")
     result = pd.concat([extra, full, predicted], axis=1)
     if args.output is not None:
-        out = Path(args.output)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        if out.suffix.lower() == ".parquet":
-            result.to_parquet(out, index=False)
-        else:
-            result.to_csv(out, index=False)
+        out = _write_table(result, args.output)
         print(f"wrote {len(result)} predictions to {out}", file=sys.stderr if args.json else sys.stdout)
     elif args.json:
         print(_json.dumps(result.to_dict(orient="records"), what="the prediction", indent=2))
@@ -255,3 +249,14 @@ def _predict_general(model, args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
     return 0
+
+
+def _write_table(result: pd.DataFrame, path: str) -> Path:
+    """Write predictions to ``path``: Parquet for a ``.parquet`` suffix, CSV otherwise (folders created)."""
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if out.suffix.lower() == ".parquet":
+        result.to_parquet(out, index=False)
+    else:
+        result.to_csv(out, index=False)
+    return out
