@@ -86,6 +86,42 @@ def _check_weights(name: str, weights: np.ndarray | None, shape: tuple[int, int]
     return weights
 
 
+def _weighted_mse(prediction: torch.Tensor, target: torch.Tensor, weight: torch.Tensor) -> torch.Tensor:
+    """Mean of the weighted squared errors of the standardized targets."""
+    return torch.mean(weight * (prediction - target) ** 2)
+
+
+class _EarlyStopping:
+    """Both optimizers' bookkeeping: the loss history, the best validation loss and its weights, and the
+    epochs since it improved (``done`` once they reach ``patience``)."""
+
+    def __init__(self, patience: int) -> None:
+        self.patience = patience
+        self.best_loss, self.best_epoch, self.stale = math.inf, 0, 0
+        self.best_state: dict[str, torch.Tensor] | None = None
+        self.history: dict[str, list[float]] = {"train_loss": [], "validation_loss": [], "learning_rate": []}
+
+    def record(self, network: nn.Module, epoch: int, train_loss: float, val_loss: float, lr: float) -> None:
+        self.history["train_loss"].append(train_loss)
+        self.history["validation_loss"].append(val_loss)
+        self.history["learning_rate"].append(lr)
+        if val_loss < self.best_loss:
+            self.best_loss, self.best_epoch, self.stale = val_loss, epoch, 0
+            self.best_state = {k: v.detach().clone() for k, v in network.state_dict().items()}
+        else:
+            self.stale += 1
+
+    @property
+    def done(self) -> bool:
+        return self.stale >= self.patience
+
+    def restore(self, network: nn.Module, diverged: str) -> None:
+        """Load the best weights into ``network``; ConvergenceError(``diverged``) when none was finite."""
+        if self.best_state is None:
+            raise ConvergenceError(diverged)
+        network.load_state_dict(self.best_state)
+
+
 class NeuralNetRegressor:
     """Multilayer perceptron for multi-output regression.
 
@@ -286,9 +322,7 @@ class NeuralNetRegressor:
             line_search_fn="strong_wolfe",
         )
         decay = float(self.weight_decay)
-
-        def loss_fn(prediction: torch.Tensor, target: torch.Tensor, weight: torch.Tensor) -> torch.Tensor:
-            return torch.mean(weight * (prediction - target) ** 2)
+        loss_fn = _weighted_mse
 
         def closure():
             optimizer.zero_grad(set_to_none=True)
@@ -298,8 +332,7 @@ class NeuralNetRegressor:
             loss.backward()
             return loss
 
-        best_loss, best_state, best_epoch, stale = math.inf, None, 0, 0
-        history: dict[str, list[float]] = {"train_loss": [], "validation_loss": [], "learning_rate": []}
+        stop = _EarlyStopping(self.patience)
         epoch = 0
         for epoch in range(1, self.max_epochs + 1):
             network.train()
@@ -307,30 +340,20 @@ class NeuralNetRegressor:
             network.eval()
             with torch.no_grad():
                 val_loss = float(loss_fn(network(U_val), Z_val, W_val_t))
-            history["train_loss"].append(train_loss)
-            history["validation_loss"].append(val_loss)
-            history["learning_rate"].append(1.0)
-            if val_loss < best_loss:
-                best_loss, best_epoch, stale = val_loss, epoch, 0
-                best_state = {k: v.detach().clone() for k, v in network.state_dict().items()}
-            else:
-                stale += 1
+            stop.record(network, epoch, train_loss, val_loss, 1.0)
             if progress is not None:
-                progress.epoch("nn", epoch, self.max_epochs, train_loss, val_loss, best_epoch, stale, self.patience)
-            if stale >= self.patience:
+                progress.epoch(
+                    "nn", epoch, self.max_epochs, train_loss, val_loss, stop.best_epoch, stop.stale, self.patience
+                )
+            if stop.done:
                 break
-        if best_state is None:
-            raise ConvergenceError("network training diverged: the validation loss was never finite")
-        network.load_state_dict(best_state)
-        return best_loss, best_epoch, epoch, history
+        stop.restore(network, "network training diverged: the validation loss was never finite")
+        return stop.best_loss, stop.best_epoch, epoch, stop.history
 
     def _fit_adamw(self, network, U, Z, W_t, U_val, Z_val, W_val_t, progress=None):
         """Mini-batch AdamW with the learning-rate schedule, early-stopped; best weights kept."""
         device = U.device
-
-        def loss_fn(prediction: torch.Tensor, target: torch.Tensor, weight: torch.Tensor) -> torch.Tensor:
-            return torch.mean(weight * (prediction - target) ** 2)
-
+        loss_fn = _weighted_mse
         optimizer = torch.optim.AdamW(network.parameters(), lr=self.learning_rate, weight_decay=self.weight_decay)
         if self.lr_schedule == "plateau":
             scheduler = torch.optim.lr_scheduler.ReduceLROnPlateau(
@@ -343,8 +366,7 @@ class NeuralNetRegressor:
         else:
             scheduler = None
         generator = torch.Generator(device="cpu").manual_seed(int(self.seed))
-        best_loss, best_state, best_epoch, stale = math.inf, None, 0, 0
-        history: dict[str, list[float]] = {"train_loss": [], "validation_loss": [], "learning_rate": []}
+        stop = _EarlyStopping(self.patience)
         n = len(U)
         epoch = 0
         for epoch in range(1, self.max_epochs + 1):
@@ -361,28 +383,19 @@ class NeuralNetRegressor:
             network.eval()
             with torch.no_grad():
                 val_loss = float(loss_fn(network(U_val), Z_val, W_val_t))
-            history["train_loss"].append(total / n)
-            history["validation_loss"].append(val_loss)
-            history["learning_rate"].append(optimizer.param_groups[0]["lr"])
+            stop.record(network, epoch, total / n, val_loss, optimizer.param_groups[0]["lr"])
             if isinstance(scheduler, torch.optim.lr_scheduler.ReduceLROnPlateau):
                 scheduler.step(val_loss)
             elif scheduler is not None:
                 scheduler.step()
-            if val_loss < best_loss:
-                best_loss, best_epoch, stale = val_loss, epoch, 0
-                best_state = {k: v.detach().clone() for k, v in network.state_dict().items()}
-            else:
-                stale += 1
             if progress is not None:
-                progress.epoch("nn", epoch, self.max_epochs, total / n, val_loss, best_epoch, stale, self.patience)
-            if stale >= self.patience:
+                progress.epoch(
+                    "nn", epoch, self.max_epochs, total / n, val_loss, stop.best_epoch, stop.stale, self.patience
+                )
+            if stop.done:
                 break
-        if best_state is None:
-            raise ConvergenceError(
-                "network training diverged: the validation loss was never finite; lower learning_rate"
-            )
-        network.load_state_dict(best_state)
-        return best_loss, best_epoch, epoch, history
+        stop.restore(network, "network training diverged: the validation loss was never finite; lower learning_rate")
+        return stop.best_loss, stop.best_epoch, epoch, stop.history
 
     def predict(self, X: np.ndarray) -> np.ndarray:
         """Predict targets, shape (n, n_outputs), for inputs ``X`` of shape (n, n_inputs)."""
