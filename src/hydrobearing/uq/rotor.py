@@ -142,9 +142,11 @@ def run_rotor_study(
     allow_outside = bool(getattr(evaluator, "allow_outside", False))
     speeds = rotor.analysis.speeds
     per_bearing = [bearing_samples(spec, samples, k) for k in range(len(rotor.bearings))]
-    overrides = [_overrides(physical_inputs(spec, s)) for s in per_bearing]
+    physical = [physical_inputs(spec, s) for s in per_bearing]
+    overrides = [_overrides(p) for p in physical]
     notes = []
-    extra = [c for c in physical_inputs(spec, samples).columns if c not in overrides[0].columns]
+    # Bearing 0 sees the study's own samples (bearing_samples), so its inputs stand for the study's.
+    extra = [c for c in physical[0].columns if c not in overrides[0].columns]
     if extra:
         notes.append(f"rotor level: inputs {', '.join(extra)} do not reach the rotor's bearings")
     if study.independent:
