@@ -35,9 +35,14 @@ MIN_FILM_FRACTION = 2e-3
 #: Largest Newton step, as a fraction of the clearance (a trust radius).
 MAX_STEP_FRACTION = 0.25
 MAX_BACKTRACKS = 12
-#: The nested-iteration start: a grid 4× coarser each way (not below 32 × 8), solved to this residual.
+#: The nested-iteration start: a grid 4× coarser each way (not below 32 × 8), solved to this residual. The
+#: coarse answer misses the fine one by its discretization error (|f + W| / W ≈ 3e-2 at the start of the fine
+#: iteration, measured on the grooved lemon bore), so converging it further than 1e-3 buys nothing: measured,
+#: 1e-6 → 1e-3 saves one coarse solve and leaves the fine answer unchanged to 1e-9 relative.
 COARSE_FACTOR = 4
-COARSE_TOLERANCE = 1e-6
+COARSE_TOLERANCE = 1e-3
+#: Default target residual |f + W| / W of the equilibrium.
+TOLERANCE = 1e-10
 
 
 def _coarse(grid: Grid) -> Grid | None:
@@ -231,7 +236,7 @@ def find_equilibrium(
     *,
     initial: RotorState | None = None,
     tilt: tuple[float, float] | None = None,
-    tolerance: float = 1e-10,
+    tolerance: float = TOLERANCE,
     max_iterations: int = 50,
 ) -> EquilibriumResult:
     """Rotor position where the film force balances ``load`` (N) acting at ``load_angle`` (rad) on the rotor.
@@ -244,7 +249,7 @@ def find_equilibrium(
         the centre moves; its velocity is ignored (an equilibrium is static)
     tilt : (dx/dz, dy/dz) of the rotor when there is no ``initial`` state (default aligned); given with
         ``initial`` it must equal that state's tilt
-    tolerance : target residual |f + W| / W
+    tolerance : target residual |f + W| / W (default :data:`TOLERANCE`)
 
     Raises
     ------
