@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as la
 import scipy.sparse as sp
+from scipy.sparse.csgraph import reverse_cuthill_mckee
 from scipy.sparse.linalg import splu
 
 #: Largest border m = |G| + |R| solved through the Schur system before a new factorization pays. Measured at
@@ -46,13 +47,100 @@ PCG_TOLERANCE = 1e-14
 PCG_MAX_ITERATIONS = 8
 
 
-def factorize(matrix: sp.spmatrix):
-    """Sparse LU of a film matrix.
+#: Largest n·b² (unknowns × squared half-bandwidth after reordering) factorized as a band. The film operator
+#: is a 5-point stencil on a ring of n_theta planes of n_z nodes: reordered by reverse Cuthill–McKee its
+#: half-bandwidth is about 2 n_z, and LAPACK's banded Cholesky (dpbtrf, O(n b²)) beats SuperLU (O(n^1.5) fill,
+#: but a fixed supernodal overhead per call) on every default grid. Measured (one core, 16 December, load 1.4):
+#: factor time 64 × 16 0.9 vs 2.6 ms, 96 × 24 1.9 vs 6.4 ms, 128 × 32 5.9 vs 12.3 ms, 256 × 64 63 vs 112 ms
+#: (band extraction included); beyond this size the band's O(n b²) overtakes SuperLU's fill.
+MAX_BAND_WORK = 3e8
 
-    The operator is symmetric with a dominant diagonal, so SuperLU's symmetric mode (diagonal pivots, an
-    ordering of A + Aᵀ) applies: measured at 96×24 it fills 3× less than COLAMD and factorizes 30 % faster.
+
+@dataclass(frozen=True, eq=False)
+class BandedCholesky:
+    """Cholesky factor of a symmetric positive definite matrix in band storage, after a bandwidth-reducing
+    reordering: ``solve`` is ``SuperLU.solve``'s contract (rhs (n,) or (n, k))."""
+
+    factor: np.ndarray  # (b + 1, n) lower band of L, LAPACK layout
+    order: np.ndarray  # the reordering: row k of the band system is unknown order[k]
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        rhs = np.asarray(rhs, float)
+        x = la.cho_solve_banded((self.factor, True), rhs[self.order], check_finite=False)
+        out = np.empty_like(x)
+        out[self.order] = x
+        return out
+
+
+@dataclass(frozen=True, eq=False)
+class _BandLayout:
+    """Where the lower triangle of a sparsity pattern goes in band storage after reverse Cuthill–McKee."""
+
+    order: np.ndarray  # unknown of each band row
+    lower: np.ndarray  # bool over the CSC entries: on or below the diagonal after reordering
+    offset: np.ndarray  # band row of each kept entry (row − column after reordering)
+    column: np.ndarray  # band column of each kept entry
+    bandwidth: int
+
+
+#: Band layouts by sparsity pattern. The Newton iterates of one equilibrium share a pattern (Gumbel: always;
+#: Reynolds: once the cavitated set has settled), so the ordering and the index arithmetic, 30–40 % of a
+#: banded factorization on the default grids, are done once per pattern.
+_LAYOUTS: dict[tuple, _BandLayout] = {}
+_MAX_LAYOUTS = 16
+
+
+def _layout(matrix: sp.csc_matrix) -> _BandLayout:
+    n = matrix.shape[0]
+    key = (n, matrix.nnz, hash(matrix.indptr.tobytes()), hash(matrix.indices.tobytes()))
+    layout = _LAYOUTS.get(key)
+    if layout is None:
+        order = reverse_cuthill_mckee(matrix, symmetric_mode=True)
+        rank = np.empty(n, dtype=np.int64)
+        rank[order] = np.arange(n)
+        col = rank[np.repeat(np.arange(n), np.diff(matrix.indptr))]
+        row = rank[matrix.indices]
+        lower = row >= col
+        offset = row[lower] - col[lower]
+        layout = _BandLayout(order, lower, offset, col[lower], int(offset.max(initial=0)))
+        if len(_LAYOUTS) >= _MAX_LAYOUTS:
+            _LAYOUTS.pop(next(iter(_LAYOUTS)))
+        _LAYOUTS[key] = layout
+    return layout
+
+
+def _banded(matrix: sp.csc_matrix) -> BandedCholesky | None:
+    """The banded Cholesky of ``matrix`` (CSC with sorted indices, symmetric), or None when the band would cost
+    more than SuperLU (:data:`MAX_BAND_WORK`) or the matrix is not positive definite (then SuperLU decides)."""
+    n = matrix.shape[0]
+    layout = _layout(matrix)
+    b = layout.bandwidth
+    if n * b * b > MAX_BAND_WORK:
+        return None
+    band = np.zeros((b + 1, n))
+    band[layout.offset, layout.column] = matrix.data[layout.lower]
+    try:
+        factor = la.cholesky_banded(band, lower=True, check_finite=False)
+    except la.LinAlgError:
+        return None
+    return BandedCholesky(factor, layout.order)
+
+
+def factorize(matrix: sp.spmatrix):
+    """Factor of a film matrix (symmetric, positive definite), an object with SuperLU's ``solve``.
+
+    A banded Cholesky after reverse Cuthill–McKee where that is cheaper (:data:`MAX_BAND_WORK`); otherwise
+    SuperLU in its symmetric mode (diagonal pivots, an ordering of A + Aᵀ): measured at 96×24 it fills 3× less
+    than COLAMD and factorizes 30 % faster.
     """
-    return splu(sp.csc_matrix(matrix), permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+    matrix = sp.csc_matrix(matrix)
+    if not matrix.has_canonical_format:  # the band scatter needs one entry per position
+        matrix = matrix.copy()
+        matrix.sum_duplicates()
+    banded = _banded(matrix)
+    if banded is not None:
+        return banded
+    return splu(matrix, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
 
 
 @dataclass(frozen=True, eq=False)
