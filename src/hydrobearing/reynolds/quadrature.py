@@ -36,32 +36,27 @@ def _segments(q: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.
 
 def _piece(q0: np.ndarray, q1: np.ndarray, c0: np.ndarray, c1: np.ndarray):
     """∫₀¹ max(ℓ_q, 0) ℓ_c ds for the linear interpolants ℓ of (q0, q1) and (c0, c1), any signs, and its
-    partials in q0, q1. q: any shape S; c: (k, *S). Returns (value, d0, d1), each (k, *S)."""
-    both = (q0 >= 0) & (q1 >= 0)
-    val = np.where(both, (2 * q0 * c0 + q0 * c1 + q1 * c0 + 2 * q1 * c1) / 6.0, 0.0)
-    d0 = np.where(both, (2 * c0 + c1) / 6.0, 0.0)
-    d1 = np.where(both, (c0 + 2 * c1) / 6.0, 0.0)
-    # Segments crossing zero are few (about two per axial line). q0 > 0 > q1: positive on [0, u],
-    # u = q0 / (q0 − q1); ∫ q0 (1 − s/u)(c0 + dc s) ds = q0 (u c0/2 + dc u²/6). q0 < 0 < q1 is its mirror image
-    # (s -> 1 − s, ends swapped).
-    for down in (True, False):
-        sel = (q0 > 0) & (q1 < 0) if down else (q0 < 0) & (q1 > 0)
-        if not sel.any():
-            continue
-        a, b = (q0[sel], q1[sel]) if down else (q1[sel], q0[sel])
-        w0, w1 = (c0[:, sel], c1[:, sel]) if down else (c1[:, sel], c0[:, sel])
-        den = a - b
-        u = a / den
-        dc = w1 - w0
-        g = w0 / 2 + dc * u / 3
-        v = a * (u * w0 / 2 + dc * u**2 / 6)
-        da = u * w0 / 2 + dc * u**2 / 6 + a * g * (-b / den**2)
-        db = a * g * (a / den**2)
-        val[:, sel] = v
-        if down:
-            d0[:, sel], d1[:, sel] = da, db
-        else:
-            d0[:, sel], d1[:, sel] = db, da
+    partials in q0, q1. q: any shape S; c: (k, *S) or broadcastable to it. Returns (value, d0, d1), each (k, *S).
+
+    ℓ_q > 0 on one interval [a, b] of the segment: [0, 1] when both ends are ≥ 0, [0, u] or [u, 1] when it
+    crosses zero at u = q0 / (q0 − q1), empty when both are < 0 (a = b). The value is the integral of the cubic
+    ℓ_q ℓ_c over [a, b]; as ℓ_q vanishes at a moving end, the partials are ∫ₐᵇ (1 − s) ℓ_c ds and ∫ₐᵇ s ℓ_c ds
+    (Leibniz). One branch-free pass over every segment: on the default grids this costs a quarter of treating
+    the few crossing segments apart (boolean gathers and scatters are what numpy is slow at).
+    """
+    dq = q1 - q0
+    den = q0 - q1
+    u = np.divide(q0, den, out=np.zeros(np.shape(q0)), where=den != 0.0)
+    lo = np.where(q0 >= 0.0, 0.0, u)
+    hi = np.where(q1 >= 0.0, 1.0, u)
+    s1, s2, s3 = hi - lo, (hi * hi - lo * lo) / 2.0, (hi * hi * hi - lo * lo * lo) / 3.0
+    dc = c1 - c0
+    # ∫ (c0 + dc s) ds, ∫ s (c0 + dc s) ds over [lo, hi]
+    m0 = c0 * s1 + dc * s2
+    m1 = c0 * s2 + dc * s3
+    d1 = m1
+    d0 = m0 - m1
+    val = q0 * m0 + dq * m1
     return val, d0, d1
 
 
