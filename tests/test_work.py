@@ -28,9 +28,10 @@ from hydrobearing.studies.sweep import ELLIPTICAL_OPERATION, paper_case
 EXACT_TOL = 1e-10
 #: Sparse factorizations of one cold-start sample (equilibrium + K + C, perturbation) on the paper's elliptical
 #: case at each model's default grid. Counted (deterministic): Gumbel 6 (one per pressure solve; K and C reuse
-#: the last); Reynolds 12 at 128 × 32 — 6 on the 32 × 8 start grid, 6 on the fine grid — against 27 before the
-#: active-set iterations reused their factorization.
-FACTORIZATION_BUDGET = {"gumbel": 6, "reynolds": 12}
+#: the last); Reynolds 16 at 128 × 32 — 6 on the 32 × 8 start grid, 10 on the fine grid — against 27 before the
+#: active-set iterations reused their factorization. (It was 12 with a border of up to 32 nodes; with the
+#: banded factor a factorization costs less than a 16-node border, and the sample is 17 % faster at 16.)
+FACTORIZATION_BUDGET = {"gumbel": 6, "reynolds": 16}
 #: Newton tolerance of the equilibrium (|f + W| / W), and what a re-solve at the returned position reproduces.
 BALANCE_TOL = 1e-8
 

@@ -33,10 +33,14 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 from scipy.sparse.linalg import splu
 
-#: Largest border m = |G| + |R| solved through the Schur system before a new factorization pays. Measured at
-#: 128 × 32 (3,840 unknowns): a SuperLU factorization of the film system costs as much as ~40 single-column
-#: triangular solves, and a 32-column solve plus the dense m × m work stays below half of that.
-MAX_BORDER = 32
+#: Largest border m = |G| + |R| solved through the Schur system before a new factorization pays. Building the
+#: border costs m triangular solve columns; with the banded factor (:func:`factorize`) each column costs what it
+#: costs alone (LAPACK's band solve is column by column) and a factorization only ~10–20 of them, so the border
+#: pays for a few nodes only. Measured CPU time per cold-start sample (Reynolds, one core, 16 December, load
+#: 1.9–2.1) for MAX_BORDER 8 / 16 / 32: paper's elliptical case at 128 × 32 74.0 / 80.2 / 89.3 ms (16 / 14 / 11
+#: factorizations), grooved lemon bore at 64 × 16 34.5 / 35.7 / 40.9 ms, at 128 × 32 63.4 / 64.7 / 65.0 ms.
+#: (With SuperLU a factorization cost ~40 columns and 32 was the best choice.)
+MAX_BORDER = 8
 #: Preconditioned conjugate gradients (:func:`pcg`): the relative residual ‖b − A x‖ / ‖b‖ of a converged column,
 #: and the iterations allowed before a factorization pays. Measured on the paper's elliptical case at 64 × 16
 #: (the factor at one state preconditioning a state displaced by δ): 2 iterations at δ = 1e-7 F, 4 at 2e-4 F,
@@ -50,9 +54,10 @@ PCG_MAX_ITERATIONS = 8
 #: Largest n·b² (unknowns × squared half-bandwidth after reordering) factorized as a band. The film operator
 #: is a 5-point stencil on a ring of n_theta planes of n_z nodes: reordered by reverse Cuthill–McKee its
 #: half-bandwidth is about 2 n_z, and LAPACK's banded Cholesky (dpbtrf, O(n b²)) beats SuperLU (O(n^1.5) fill,
-#: but a fixed supernodal overhead per call) on every default grid. Measured (one core, 16 December, load 1.4):
-#: factor time 64 × 16 0.9 vs 2.6 ms, 96 × 24 1.9 vs 6.4 ms, 128 × 32 5.9 vs 12.3 ms, 256 × 64 63 vs 112 ms
-#: (band extraction included); beyond this size the band's O(n b²) overtakes SuperLU's fill.
+#: but a fixed supernodal overhead per call) on every default grid. Measured on the full film matrix, one core,
+#: the ordering and the band extraction included (16 December, load 1.8–2.1): 64 × 16 1.4 vs 3.8 ms,
+#: 96 × 24 5.7 vs 9.6 ms, 128 × 32 12.2 vs 17.4 ms, 192 × 48 30 vs 62 ms, 256 × 64 45 vs 70 ms; beyond this
+#: size (n·b² 2.4e8 at 256 × 64) the band's O(n b²) is left to SuperLU, whose fill grows more slowly.
 MAX_BAND_WORK = 3e8
 
 
