@@ -138,7 +138,8 @@ def factorize(matrix: sp.spmatrix):
     SuperLU in its symmetric mode (diagonal pivots, an ordering of A + Aᵀ): measured at 96×24 it fills 3× less
     than COLAMD and factorizes 30 % faster.
     """
-    matrix = sp.csc_matrix(matrix)
+    if not sp.isspmatrix_csc(matrix):  # (a CSC matrix is used as it is: a copy costs a tenth of the factor)
+        matrix = sp.csc_matrix(matrix)
     if not matrix.has_canonical_format:  # the band scatter needs one entry per position
         matrix = matrix.copy()
         matrix.sum_duplicates()
