@@ -113,6 +113,9 @@ def _defects(r_o: np.ndarray, r_i: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
     u = h / (r_o + r_i)
     u2 = u * u
     small = np.abs(u) < _SERIES_U_MAX
+    n = _terms_needed(float(np.max(u2, where=small, initial=0.0)))
+    if small.all():  # every bearing film (u ~ h / 2R ~ 1e-3): the closed forms are not needed
+        return u, _horner(_D_SERIES[:n], u2), _horner(_E_SERIES[:n], u2), _horner(_A_SERIES[: n + 1], u2)
     with np.errstate(divide="ignore", invalid="ignore"):
         # artanh(u) = log1p(t) / 2 with t = h / r_i: both forms are accurate; log1p(t) avoids the
         # relative rounding of 1 + u in artanh's own argument for u near 1 (a thick film).
@@ -121,7 +124,6 @@ def _defects(r_o: np.ndarray, r_i: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
         d_closed = ((1.0 - u2) * a - u) / u3
         e_closed = ((1.0 + u2) * a - u) / u3
         a_closed = a / u
-    n = _terms_needed(float(np.max(u2, where=small, initial=0.0)))
     d_scaled = np.where(small, _horner(_D_SERIES[:n], u2), d_closed)
     e_scaled = np.where(small, _horner(_E_SERIES[:n], u2), e_closed)
     a_scaled = np.where(small, _horner(_A_SERIES[: n + 1], u2), a_closed)
