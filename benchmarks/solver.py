@@ -5,7 +5,9 @@ Run: ``python benchmarks/solver.py [--quick]``. Prints two tables.
 1. Time and peak memory of one :func:`hydrobearing.reynolds.pressure.solve_pressure` (assembly + factorization +
    solve, Gumbel cavitation) at grids 32 × 8 … 512 × 128 (θ × z), beside a bare
    ``scipy.sparse.linalg.splu`` factor-and-solve of the same matrix with the same ordering and options as
-   :func:`hydrobearing.reynolds.factor.factorize` (the floor: what any solver of this discretization must pay).
+   :func:`hydrobearing.reynolds.factor.factorize` uses for the grids it leaves to SuperLU (the reference the issue's
+   goal was stated in; on the grids up to 256 × 64 ``factorize`` now takes a banded Cholesky, which is cheaper,
+   so the ratio there can fall below 1).
    Times are the best of several interleaved repeats (wall clock, ``time.perf_counter``). Peak memory is
    ``tracemalloc``'s peak in a separate, untimed run: it sees the numpy arrays (assembly, right-hand sides,
    fields) but not SuperLU's own C allocations, so the size of the L and U factors (values and row indices)
