@@ -1,4 +1,4 @@
-"""Cost of one pressure solve against the sparse-LU floor, and grid convergence of the forces.
+"""Cost of one pressure solve against a bare sparse LU, and grid convergence of the forces.
 
 Run: ``python benchmarks/solver.py [--quick]``. Prints two tables.
 
