@@ -43,6 +43,9 @@ COARSE_FACTOR = 4
 COARSE_TOLERANCE = 1e-3
 #: Default target residual |f + W| / W of the equilibrium.
 TOLERANCE = 1e-10
+#: Weight of the bore's gap along the load (against the clearance F) in the clearance of the plain-bearing start
+#: (:func:`initial_guess`).
+START_GAP_WEIGHT = 0.7
 
 
 def _coarse(grid: Grid) -> Grid | None:
@@ -188,9 +191,16 @@ def initial_guess(
     radius, length = bearing.rotor_radius, bearing.length
     mu, w = problem.fluid.viscosity, float(np.linalg.norm(load))
     load_dir = load / w
-    # The clearance that matters is the gap along the load: (1 − m) F for an elliptical bore, more than F
-    # for a worn one. Measured on the paper's elliptical case (m = 0.4) this saves 2–3 Newton iterations.
-    c = min(max(_max_eccentricity_along(problem, tilted, load_dir), 0.05 * bearing.clearance), 3 * bearing.clearance)
+    # The clearance that matters is near the gap along the load: (1 − m) F for an elliptical bore, more than F
+    # for a worn one (measured on the paper's elliptical case, m = 0.4, this saved 2–3 Newton iterations over
+    # F itself). The film that carries the load spans the loaded arc, where the gap rises from that value
+    # towards F, so the start takes a blend: measured on 200 samples of datasets/demo.toml (m 0–0.7, wear
+    # 0–0.55 F, Gumbel 64 × 16), 5.30 pressure solves per equilibrium with the load-line gap alone, 4.83 with
+    # this blend (0.6: 4.95, 0.8: 4.93); on 100 samples of datasets/general.toml (Reynolds 128 × 32, from the
+    # coarse grid) 8.17 and 7.96. None failed either way; the answers are the same (Newton converges to 1e-10).
+    gap = _max_eccentricity_along(problem, tilted, load_dir)
+    blend = START_GAP_WEIGHT * gap + (1.0 - START_GAP_WEIGHT) * bearing.clearance
+    c = min(max(blend, 0.05 * bearing.clearance), 3 * bearing.clearance)
 
     def capacity(eps: float) -> float:
         short = (
