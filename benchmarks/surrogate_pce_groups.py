@@ -7,6 +7,7 @@ network (benchmarks/surrogate_hidden.py) and prints the first-order and total So
 from the coefficients (inputs uniform over the training box in the features).
 
     python benchmarks/surrogate_pce_groups.py [--dataset data/general] [--hidden data/general-hidden]
+        [--orders 2,3,4,5,6] [--solvers lstsq,lasso_lars]
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ def main() -> None:
     parser.add_argument("--dataset", default="data/general")
     parser.add_argument("--hidden", default="data/general-hidden")
     parser.add_argument("--orders", default="2,3,4,5,6")
+    parser.add_argument("--solvers", default="lstsq,lasso_lars", help="comma-separated (surrogates/pce.py)")
     args = parser.parse_args()
     rows, _ = usable(datasets.load(args.dataset))
     base = base_of(rows)
@@ -38,7 +40,7 @@ def main() -> None:
     X, Xv = groups.features(qt), groups.features(qv)
     y, yv = groups.targets(train, qt), groups.targets(val, qv)
     start = time.perf_counter()
-    pce = PolynomialChaosRegressor(orders=[int(o) for o in args.orders.split(",")], solvers=["lstsq", "lasso_lars"])
+    pce = PolynomialChaosRegressor(orders=[int(o) for o in args.orders.split(",")], solvers=args.solvers.split(","))
     pce.fit(X, y, Xv, yv)
     print(f"PCE fitted on {len(X)} rows in {time.perf_counter() - start:.0f} s")
     print(pce.selection_.assign(target=[groups.TARGETS[j] for j in pce.selection_["output"]]).to_string(index=False))
