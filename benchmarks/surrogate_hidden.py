@@ -35,6 +35,12 @@ def main() -> None:
     parser.add_argument("--hidden", default="data/general-hidden")
     parser.add_argument("--out", default="report/hidden")
     parser.add_argument("--worst", type=int, default=8)
+    parser.add_argument(
+        "--training-grid",
+        default=None,
+        metavar="NxM",
+        help="also re-solve the hidden points on this grid (the training data's): the data floor of the goal",
+    )
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -87,9 +93,33 @@ def main() -> None:
         "coverage_95": cover,
         "machine": f"{platform.node()} {os.cpu_count()} cores, load {os.getloadavg()}",
     }
+    if args.training_grid:
+        record["training_grid"] = data_floor(ok, predicted, args.training_grid, base_of(frame))
     (out / "hidden.json").write_text(json.dumps(record, indent=2))
     errors.assign(**{k: g[k] for k in g}).to_csv(out / "hidden_point_errors.csv", index=False)
     print(f"\nwrote {out / 'hidden_errors.png'}, {out / 'hidden.json'}")
+
+
+def data_floor(hidden, predicted, grid: str, base) -> dict:
+    """Re-solve the hidden points on ``grid`` ("NxM", the training data's grid) and print two figures: the
+    training grid's own error against the hidden grid (what a surrogate that reproduced its data exactly
+    would score: the floor of the goal on these data) and the model's error against the re-solves (its
+    fitting error alone)."""
+    import copy
+
+    from hydrobearing.datasets.spec import DERIVED_INPUTS, INPUT_PATHS
+    from hydrobearing.surrogates.train_general import solve_rows
+
+    n_theta, n_z = (int(v) for v in grid.lower().split("x"))
+    coarse_base = copy.deepcopy(dict(base))
+    coarse_base["grid"] = {"n_theta": n_theta, "n_z": n_z}
+    names = [c for c in hidden.columns if c in INPUT_PATHS or c in DERIVED_INPUTS]
+    resolved = solve_rows(hidden[names].reset_index(drop=True), coarse_base)
+    floor = metrics.goal_summary(metrics.point_errors(hidden.reset_index(drop=True), resolved))
+    fit = metrics.goal_summary(metrics.point_errors(resolved, predicted.reset_index(drop=True)))
+    print(f"\n{grid} re-solves against the hidden grid (the data floor): " + metrics.format_goal(floor))
+    print(f"the model against the {grid} re-solves (its fitting error): " + metrics.format_goal(fit))
+    return {"grid": grid, "data_floor": floor, "fit_error": fit}
 
 
 if __name__ == "__main__":
