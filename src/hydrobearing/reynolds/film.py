@@ -114,8 +114,11 @@ def _defects(r_o: np.ndarray, r_i: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
     u2 = u * u
     small = np.abs(u) < _SERIES_U_MAX
     n = _terms_needed(float(np.max(u2, where=small, initial=0.0)))
+    d_series = _horner(_D_SERIES[:n], u2)
+    e_series = _horner(_E_SERIES[:n], u2)
+    a_series = _horner(_A_SERIES[: n + 1], u2)
     if small.all():  # every bearing film (u ~ h / 2R ~ 1e-3): the closed forms are not needed
-        return u, _horner(_D_SERIES[:n], u2), _horner(_E_SERIES[:n], u2), _horner(_A_SERIES[: n + 1], u2)
+        return u, d_series, e_series, a_series
     with np.errstate(divide="ignore", invalid="ignore"):
         # artanh(u) = log1p(t) / 2 with t = h / r_i: both forms are accurate; log1p(t) avoids the
         # relative rounding of 1 + u in artanh's own argument for u near 1 (a thick film).
@@ -124,9 +127,9 @@ def _defects(r_o: np.ndarray, r_i: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
         d_closed = ((1.0 - u2) * a - u) / u3
         e_closed = ((1.0 + u2) * a - u) / u3
         a_closed = a / u
-    d_scaled = np.where(small, _horner(_D_SERIES[:n], u2), d_closed)
-    e_scaled = np.where(small, _horner(_E_SERIES[:n], u2), e_closed)
-    a_scaled = np.where(small, _horner(_A_SERIES[: n + 1], u2), a_closed)
+    d_scaled = np.where(small, d_series, d_closed)
+    e_scaled = np.where(small, e_series, e_closed)
+    a_scaled = np.where(small, a_series, a_closed)
     return u, d_scaled, e_scaled, a_scaled
 
 
