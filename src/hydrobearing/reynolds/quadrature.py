@@ -45,8 +45,7 @@ def _piece(q0: np.ndarray, q1: np.ndarray, c0: np.ndarray, c1: np.ndarray):
     the few crossing segments apart (boolean gathers and scatters are what numpy is slow at).
     """
     dq = q1 - q0
-    den = q0 - q1
-    u = np.divide(q0, den, out=np.zeros(np.shape(q0)), where=den != 0.0)
+    u = np.divide(q0, -dq, out=np.zeros(np.shape(q0)), where=dq != 0.0)
     lo = np.where(q0 >= 0.0, 0.0, u)
     hi = np.where(q1 >= 0.0, 1.0, u)
     s1, s2, s3 = hi - lo, (hi * hi - lo * lo) / 2.0, (hi * hi * hi - lo * lo * lo) / 3.0
