@@ -89,4 +89,27 @@ def test_duplicate_entries_are_summed_before_the_band():
     assert split.nnz > matrix.nnz
     rhs = np.random.default_rng(3).normal(size=n)
     ref = _superlu(matrix).solve(rhs)
-    assert np.abs(factorize(split).solve(rhs) - ref).max() <= SAME_TOL * np.abs(ref).max()
+    lu = factorize(split)
+    # Summed, the diagonal is whole again and the band takes it (unsummed, half diagonals are not positive
+    # definite and SuperLU would answer instead).
+    assert isinstance(lu, BandedCholesky)
+    assert np.abs(lu.solve(rhs) - ref).max() <= SAME_TOL * np.abs(ref).max()
+
+
+def test_a_layout_is_reused_only_for_its_own_pattern(monkeypatch):
+    """Two patterns of the same size forced onto one cache key (a hash collision): the second gets its own
+    layout, so both factors are banded and both solve their own matrix."""
+    monkeypatch.setattr(factor, "_LAYOUTS", {})
+    monkeypatch.setattr(factor, "hash", lambda _: 0, raising=False)
+    first = _matrix((64, 16))
+    perm = np.random.default_rng(4).permutation(first.shape[0])
+    second = sp.csc_matrix(first[perm][:, perm])  # same n and nnz, another pattern
+    second.sort_indices()
+    assert first.nnz == second.nnz and not np.array_equal(first.indices, second.indices)
+    for matrix in (first, second):
+        lu = factorize(matrix)
+        assert isinstance(lu, BandedCholesky)
+        rhs = np.random.default_rng(5).normal(size=matrix.shape[0])
+        x = lu.solve(rhs)
+        # Backward error of a stable factorization: measured 4e-17 of max|A| max|x|.
+        assert np.abs(matrix @ x - rhs).max() <= 1e-12 * abs(matrix).max() * np.abs(x).max()

@@ -81,6 +81,8 @@ class BandedCholesky:
 class _BandLayout:
     """Where the lower triangle of a sparsity pattern goes in band storage after reverse Cuthill–McKee."""
 
+    indptr: np.ndarray  # the pattern it was made for (checked on every cache hit)
+    indices: np.ndarray
     order: np.ndarray  # unknown of each band row
     lower: np.ndarray  # bool over the CSC entries: on or below the diagonal after reordering
     offset: np.ndarray  # band row of each kept entry (row − column after reordering)
@@ -99,6 +101,11 @@ def _layout(matrix: sp.csc_matrix) -> _BandLayout:
     n = matrix.shape[0]
     key = (n, matrix.nnz, hash(matrix.indptr.tobytes()), hash(matrix.indices.tobytes()))
     layout = _LAYOUTS.get(key)
+    # A hash hit is checked against the stored pattern: a collision must not reuse another pattern's layout.
+    if layout is not None and not (
+        np.array_equal(layout.indptr, matrix.indptr) and np.array_equal(layout.indices, matrix.indices)
+    ):
+        layout = None
     if layout is None:
         order = reverse_cuthill_mckee(matrix, symmetric_mode=True)
         rank = np.empty(n, dtype=np.int64)
@@ -107,7 +114,9 @@ def _layout(matrix: sp.csc_matrix) -> _BandLayout:
         row = rank[matrix.indices]
         lower = row >= col
         offset = row[lower] - col[lower]
-        layout = _BandLayout(order, lower, offset, col[lower], int(offset.max(initial=0)))
+        layout = _BandLayout(
+            matrix.indptr.copy(), matrix.indices.copy(), order, lower, offset, col[lower], int(offset.max(initial=0))
+        )
         if len(_LAYOUTS) >= _MAX_LAYOUTS:
             _LAYOUTS.pop(next(iter(_LAYOUTS)))
         _LAYOUTS[key] = layout
@@ -115,7 +124,7 @@ def _layout(matrix: sp.csc_matrix) -> _BandLayout:
 
 
 def _banded(matrix: sp.csc_matrix) -> BandedCholesky | None:
-    """The banded Cholesky of ``matrix`` (CSC with sorted indices, symmetric), or None when the band would cost
+    """The banded Cholesky of ``matrix`` (CSC without duplicate entries, symmetric), or None when the band would cost
     more than SuperLU (:data:`MAX_BAND_WORK`) or the matrix is not positive definite (then SuperLU decides)."""
     n = matrix.shape[0]
     layout = _layout(matrix)
