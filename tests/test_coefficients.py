@@ -10,7 +10,8 @@ import pytest
 
 from hydrobearing.case import solve_case
 from hydrobearing.dynamics import analytic
-from hydrobearing.dynamics.coefficients import DEFAULT_AMPLITUDE, dynamic_coefficients
+from hydrobearing.dynamics.coefficients import DEFAULT_AMPLITUDE, DynamicCoefficients, dynamic_coefficients
+from hydrobearing.reynolds.linearization import force_sensitivity
 from hydrobearing.reynolds.loads import film_force
 from hydrobearing.reynolds.pressure import solve_pressure
 from hydrobearing.studies.sweep import ELLIPTICAL_OPERATION, WORN_OPERATION, paper_case
@@ -127,11 +128,16 @@ def test_gumbel_damping_asymmetry_falls_with_slenderness():
 
 @pytest.mark.parametrize("cavitation", CAVITATION)
 def test_linearization_matches_central_differences(cavitation):
-    """K and C of the perturbation method against central differences of the full nonlinear solve (δ = 1e-6 F
-    in position, δ ω in velocity) on the elliptical case."""
+    """The linearized problem is the exact derivative of the discrete force: against central differences of the
+    full nonlinear solve (δ = 1e-6 F in position, δ ω in velocity) on the elliptical case. (With Reynolds
+    cavitation K and C themselves move the rupture line into the cells, tests/test_rupture.py; this checks the
+    node-based linearization the Newton step uses.)"""
     case = paper_case("elliptical", preload=0.4, cavitation=cavitation)
     sol = solve_case(case).solution
-    kc = dynamic_coefficients(sol, "perturbation")
+    sens = force_sensitivity(sol, discrete=True)
+    kc = DynamicCoefficients(-sens.position, -sens.velocity, "perturbation", 0, 0, sens.solves)
+    if cavitation == "gumbel":  # no free boundary: the coefficients are this derivative
+        assert np.array_equal(dynamic_coefficients(sol, "perturbation").stiffness, kc.stiffness)
     step = 1e-6 * case.bearing.clearance
     k_fd, c_fd = np.empty((2, 2)), np.empty((2, 2))
     for j in range(2):
@@ -165,9 +171,12 @@ def _paper_solution(name: str, cavitation: str):
 @pytest.mark.parametrize("name", ["elliptical", "worn", "cylindrical"])
 def test_least_squares_agrees_with_perturbation(name, cavitation):
     """The paper's harmonic least-squares fit and the linearized equations agree within 0.5 % on every term,
-    on the paper's cases at the default grid, with the recommended amplitude."""
+    on the paper's cases at the default grid, with the recommended amplitude. Both differentiate the discrete
+    force: with Reynolds cavitation that is the node-based linearization (the perturbation method's K and C
+    move the rupture line into the cells, a change of up to ~1 % per term at 128 × 32 that the fit cannot see)."""
     sol = _paper_solution(name, cavitation)
-    ref = dynamic_coefficients(sol, "perturbation")
+    sens = force_sensitivity(sol, discrete=True)
+    ref = DynamicCoefficients(-sens.position, -sens.velocity, "perturbation", 0, 0, sens.solves)
     ls = dynamic_coefficients(sol, "least-squares", amplitude=LS_AMPLITUDE)
     assert ls.pressure_solves == 2 * 16  # 16 samples per period in x, then in y
     assert np.all(np.abs(ls.stiffness - ref.stiffness) <= METHOD_TOL * np.abs(ref.stiffness))

@@ -113,10 +113,17 @@ def test_grooved_lemon_bore_converges_at_second_order_gumbel(grids):
 
 
 @pytest.mark.parametrize("grids", SEQUENCES, ids=["48x12", "64x16"])
-def test_grooved_lemon_bore_force_converges_at_second_order_reynolds(grids):
-    """Reynolds cavitation: the film force (so ε and φ) converges monotonically at second order. (K and C do
-    not yet: the free boundary of the linearized problem sits on the first cavitated node.)"""
-    order, shrink = _orders("reynolds", grids)["force"]
-    # At least second order: measured 2.19 (64 × 16 on) and 2.32 (48 × 12 on), still pre-asymptotic.
+def test_grooved_lemon_bore_converges_at_second_order_reynolds(grids):
+    """Reynolds cavitation: the film force (so ε and φ), K and C converge monotonically at second order — K and C
+    because their linearized problem holds the rupture line inside the cells (reynolds/rupture.py); on the
+    nodes their orders were 0.06 (K) and 0.32 (C) on the 48 × 12 sequence, 0.78 and 1.18 on the 64 × 16 one."""
+    orders = _orders("reynolds", grids)
+    # The force: at least second order, measured 2.19 (64 × 16 on) and 2.32 (48 × 12 on), still pre-asymptotic.
+    order, shrink = orders["force"]
     assert order > 2.0 - ORDER_TOL, order
     assert shrink > MIN_SHRINK, shrink
+    # K and C: measured 1.92 / 2.18 (48 × 12 on), 1.83 / 1.89 (64 × 16 on).
+    for name in ("K", "C"):
+        order, shrink = orders[name]
+        assert abs(order - 2.0) < ORDER_TOL, (name, order)
+        assert shrink > MIN_SHRINK, (name, shrink)

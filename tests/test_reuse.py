@@ -30,6 +30,9 @@ REUSE_TOL = 1e-11
 #: differences of the film functions, bisected start, a factorization per Newton iterate). Both are converged
 #: to |f + W| / W ≤ 1e-10; the Newton path differs, so the equilibria differ by ~1e-10 of the clearance.
 BEFORE_TOL = 1e-8
+#: Largest change of a K or C term (against its matrix's largest entry) from the node-based to the sub-cell
+#: rupture line at 128 × 32: the node-based line's O(Δθ) error (0.2–0.6 % on the paper's cases, measured).
+SUBCELL_MOVE = 1e-2
 BEFORE = {
     # ε, φ (rad), K (N/m) xx, xy, yx, yy, C (N s/m) xx, xy, yx, yy
     ("gumbel", (64, 16)): (
@@ -81,10 +84,15 @@ def test_reused_factor_solves_the_new_system(cavitation, step):
     assert np.abs(reused.pressure - direct.pressure).max() <= REUSE_TOL * scale
     f_d, f_r = film_force(direct), film_force(reused)
     assert np.abs(f_r - f_d).max() <= REUSE_TOL * np.abs(f_d).max()
-    s_d, s_r = force_sensitivity(direct), force_sensitivity(reused)
+    # The node-based linearization solves against the kept (here iterative) factor; the sub-cell one of K and C
+    # (Reynolds) factorizes its own matrix, from the same field, so it agrees too.
+    s_d, s_r = force_sensitivity(direct, discrete=True), force_sensitivity(reused, discrete=True)
     for a, b in ((s_r.position, s_d.position), (s_r.velocity, s_d.velocity)):
         assert np.abs(a - b).max() <= REUSE_TOL * np.abs(b).max()
     assert s_d.solves == 4 and s_r.solves > 4 and s_r.factorizations == 0
+    k_d, k_r = force_sensitivity(direct), force_sensitivity(reused)
+    for a, b in ((k_r.position, k_d.position), (k_r.velocity, k_d.velocity)):
+        assert np.abs(a - b).max() <= REUSE_TOL * np.abs(b).max()
 
 
 def test_reuse_needs_the_same_problem():
@@ -99,12 +107,14 @@ def test_reuse_needs_the_same_problem():
 @pytest.mark.parametrize("cavitation", CAVITATION)
 def test_equilibrium_ends_on_an_exact_factor(cavitation):
     """The equilibrium's solution carries an exact factorization, so K and C cost four triangular solves and no
-    factorization; its counts add up over the Newton iterates."""
+    factorization beyond the one of the sub-cell rupture line (Reynolds); its counts add up over the Newton
+    iterates."""
     case = _case(cavitation)
     eq = find_equilibrium(case.problem, case.speed, case.load)
     assert eq.converged and isinstance(eq.solution.factor, FilmFactor)
     kc = dynamic_coefficients(eq.solution)
-    assert (kc.pressure_solves, kc.factorizations, kc.linear_solves) == (0, 0, 4)
+    expected = 1 if cavitation == "reynolds" else 0
+    assert (kc.pressure_solves, kc.factorizations, kc.linear_solves) == (0, expected, 4)
     assert eq.factorizations <= eq.pressure_solves * (3 if cavitation == "reynolds" else 1)
     assert eq.linear_solves >= eq.pressure_solves + 2 * eq.iterations
 
@@ -112,13 +122,23 @@ def test_equilibrium_ends_on_an_exact_factor(cavitation):
 @pytest.mark.parametrize(("cavitation", "grid"), list(BEFORE))
 def test_sample_equals_the_implementation_before(cavitation, grid):
     """A cold-start sample (ε, φ, K, C) on the paper's elliptical case at each model's default grid matches the
-    values of the previous implementation to 1e-8 relative, term by term."""
+    values of the previous implementation to 1e-8 relative, term by term. With Reynolds cavitation K and C now
+    hold the rupture line inside the cells (tests/test_rupture.py); the node-based linearization they had is
+    still the exact derivative of the discrete force and is what is pinned, and the sub-cell K and C differ from
+    it by the O(Δθ) error that moved (measured 0.38 % of the matrix's largest entry here)."""
     case = _case(cavitation, grid)
     eq = find_equilibrium(case.problem, case.speed, case.load)
-    kc = dynamic_coefficients(eq.solution)
-    got = np.concatenate([[eq.eccentricity_ratio, eq.attitude_angle], kc.stiffness.ravel(), kc.damping.ravel()])
+    sens = force_sensitivity(eq.solution, discrete=True)
+    got = np.concatenate([[eq.eccentricity_ratio, eq.attitude_angle], -sens.position.ravel(), -sens.velocity.ravel()])
     ref = np.array(BEFORE[(cavitation, grid)])
     assert np.abs(got / ref - 1.0).max() < BEFORE_TOL
+    kc = dynamic_coefficients(eq.solution)
+    for new, node in ((kc.stiffness, -sens.position), (kc.damping, -sens.velocity)):
+        moved = np.abs(new - node).max() / np.abs(node).max()
+        if cavitation == "gumbel":
+            assert moved == 0.0
+        else:
+            assert 1e-4 < moved < SUBCELL_MOVE
 
 
 def test_grooved_bore_sample_reuses_and_ends_exact():

@@ -31,7 +31,10 @@ EXACT_TOL = 1e-10
 #: the last); Reynolds 16 at 128 × 32 — 6 on the 32 × 8 start grid, 10 on the fine grid — against 27 before the
 #: active-set iterations reused their factorization. (It was 12 with a border of up to 32 nodes; with the
 #: banded factor a factorization costs less than a 16-node border, and the sample is 17 % faster at 16.)
-FACTORIZATION_BUDGET = {"gumbel": 6, "reynolds": 16}
+#: Reynolds' K and C add one: the film matrix with the rupture line inside the cells (reynolds/rupture.py).
+FACTORIZATION_BUDGET = {"gumbel": 6, "reynolds": 17}
+#: Factorizations of K and C themselves: none for Gumbel (the equilibrium's factor), one for Reynolds.
+COEFFICIENT_FACTORIZATIONS = {"gumbel": 0, "reynolds": 1}
 #: Newton tolerance of the equilibrium (|f + W| / W), and what a re-solve at the returned position reproduces.
 BALANCE_TOL = 1e-8
 
@@ -47,7 +50,7 @@ def test_a_sample_stays_within_its_factorization_budget(cavitation):
     eq = find_equilibrium(case.problem, case.speed, case.load)
     kc = dynamic_coefficients(eq.solution)
     assert eq.converged
-    assert kc.factorizations == 0  # K and C solve against the equilibrium's factor
+    assert kc.factorizations == COEFFICIENT_FACTORIZATIONS[cavitation]
     assert eq.factorizations + kc.factorizations <= FACTORIZATION_BUDGET[cavitation]
 
 

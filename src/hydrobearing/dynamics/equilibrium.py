@@ -335,7 +335,7 @@ def find_equilibrium(
     iteration = 0
     while not converged and iteration < max_iterations:
         iteration += 1
-        sens = force_sensitivity(sol, velocity=False)
+        sens = force_sensitivity(sol, velocity=False, discrete=True)
         counts["linear"] += sens.solves
         counts["factorizations"] += sens.factorizations
         stiffness = -sens.position

@@ -44,6 +44,8 @@ class FilmOperator:
         :class:`~hydrobearing.geometry.grooves.GrooveCoverage`), for the force quadrature; None without grooves
     face_derivatives : :func:`face_coefficient_derivatives` at this state (evaluated with the coefficients, for
         the linearized problems)
+    theta_conductance : (n_theta, n_z) — the coupling g between nodes (j, i) and (j + 1, i) (the matrix holds −g
+        where both are unknown), for the sub-cell rupture line (:mod:`hydrobearing.reynolds.rupture`)
     """
 
     grid: Grid
@@ -59,6 +61,7 @@ class FilmOperator:
     rotor_surface: np.ndarray
     theta_edge: np.ndarray | None = None
     face_derivatives: FaceCoefficients | None = None
+    theta_conductance: np.ndarray | None = None
 
     @property
     def n_free(self) -> int:
@@ -271,6 +274,7 @@ def assemble(problem: FilmProblem, state: RotorState, speed: float) -> FilmOpera
         film_thickness=h,
         stator_surface=r_o,
         rotor_surface=r_i,
+        theta_conductance=gt,
     )
     for a in arrays.values():
         a.setflags(write=False)

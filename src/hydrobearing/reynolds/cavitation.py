@@ -9,6 +9,8 @@ and never tests the model's name:
 - the linearized problems — :meth:`~CavitationModel.solve` returns the set of unknowns (``active``) that the
   kept factor solves; the linearized problems of the coefficients and of the Newton step solve on that set and
   hold the rest at p_cav (zero perturbation);
+- :meth:`~CavitationModel.rupture_segments` — where the linearized problem of K and C places the film's free
+  boundary inside the cells (:mod:`hydrobearing.reynolds.rupture`); None where the model has no free boundary;
 - :attr:`~CavitationModel.clips_solution` — whether the physical field is the linear solution clipped at
   p_cav (the figures then also draw the unclipped solution).
 
@@ -24,7 +26,8 @@ Models:
     Kunisch, SIAM J. Optim. 13, 2003; a semismooth Newton method) converges monotonically in a finite number
     of steps, each one sparse solve of the film (non-cavitated) sub-system. It is exact at convergence:
     nothing is relaxed, so the stated tolerance only absorbs rounding. Projected SOR would need thousands of
-    sweeps in Python; scipy has no LCP solver. The linearized problems hold the cavitated set fixed.
+    sweeps in Python; scipy has no LCP solver. The linearized problems hold the cavitated set fixed; those of K
+    and C move the rupture line into the cells, where the complementarity multiplier puts it.
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ import scipy.sparse as sp
 
 from .._checks import check_choice
 from .factor import FilmFactor, IterativeFactor, bordered_only, exact_factor, factor_film, pcg, symmetric_csr
+from .rupture import RuptureSegments, rupture_segments
 
 
 @dataclass(frozen=True, eq=False)
@@ -211,6 +215,11 @@ class CavitationModel:
         grid of the same bearing) hands to the next solve of ``problem`` nearby; None when nothing helps."""
         return None
 
+    def rupture_segments(self, solution: object) -> RuptureSegments | None:
+        """The θ-segments of ``solution`` whose free boundary the linearized problem of K and C places inside the
+        cell (:mod:`hydrobearing.reynolds.rupture`); None when the model's linearization has no free boundary."""
+        return None
+
 
 def _frozen(solve: CavitationSolve) -> CavitationSolve:
     for a in (solve.raw_pressure, solve.pressure, solve.active):
@@ -290,6 +299,9 @@ class ReynoldsCavitation(CavitationModel):
                 message=lcp.message,
             )
         )
+
+    def rupture_segments(self, solution):
+        return rupture_segments(solution)
 
     def warm_start(self, solution, problem):
         # The cavitated set of a nearby solution: near an equilibrium or a small perturbation it differs by a

@@ -12,6 +12,11 @@ both directions), and the residual is linear in the coefficients
 (:func:`~hydrobearing.reynolds.assembly.stencil_residual`) — no assembly of a sparse matrix, no factorization.
 ∂b/∂q̇ is exact (the squeeze term is linear in q̇). The force sensitivity is the closed-form
 gradient of the force quadrature (:mod:`hydrobearing.reynolds.quadrature`) applied to ∂p.
+
+With Reynolds cavitation the held set ends on the nodes, and so does the discrete force's own derivative
+(``discrete=True``, what the equilibrium's Newton step needs). The physical derivative — K and C — holds ∂p = 0
+on the rupture line inside the cell instead (:mod:`hydrobearing.reynolds.rupture`): second order, at the price
+of one factorization of the film matrix with that boundary.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ import numpy as np
 from ..geometry.rotor import rotor_surface_gradient
 from .assembly import FaceCoefficients, face_coefficient_derivatives, stencil_residual
 from .pressure import PressureSolution
+from .rupture import corrected_force_gradient, subcell_factor
 
 
 @dataclass(frozen=True, eq=False)
@@ -39,6 +45,7 @@ class ForceSensitivity:
 
 
 def _force_of_free(gradient: np.ndarray, solution: PressureSolution, dp_free: np.ndarray) -> np.ndarray:
+    """Force (2,) of a perturbation given on the unknowns (n_free,)."""
     op = solution.operator
     full = np.zeros(op.free.shape)
     full[op.free >= 0] = dp_free
@@ -50,8 +57,13 @@ def _along(per_surface: FaceCoefficients, dt: np.ndarray, dz: np.ndarray) -> Fac
     return FaceCoefficients(per_surface.g_theta * dt, per_surface.g_z * dz, per_surface.c0 * dt, dt)
 
 
-def force_sensitivity(solution: PressureSolution, velocity: bool = True) -> ForceSensitivity:
-    """Derivatives of the film force with respect to the rotor-centre position and (optionally) velocity."""
+def force_sensitivity(solution: PressureSolution, velocity: bool = True, *, discrete: bool = False) -> ForceSensitivity:
+    """Derivatives of the film force with respect to the rotor-centre position and (optionally) velocity.
+
+    ``discrete``: the exact derivative of the discrete force (the cavitated set held on its nodes, no new
+    factorization) instead of the physical one with the rupture line inside the cells (Reynolds cavitation; one
+    factorization). The two are the same for a model without a free boundary (Gumbel).
+    """
     problem, state = solution.problem, solution.state
     bearing, grid, pos = problem.bearing, problem.grid, state
     op = solution.operator
@@ -75,8 +87,17 @@ def force_sensitivity(solution: PressureSolution, velocity: bool = True) -> Forc
     columns = [-residuals[0, unknown], -residuals[1, unknown]]
     if velocity:
         columns += [op.rhs_squeeze_x, op.rhs_squeeze_y]
-    # All right-hand sides in one block solve: one pass through the factor (or one block CG) instead of 2–4.
-    dp, solves, factorizations = solution.solve_linear_counted(np.column_stack(columns))
+    rhs = np.column_stack(columns)
+    segments = None if discrete else problem.cavitation_model.rupture_segments(solution)
+    if segments is None or segments.size == 0:
+        # All right-hand sides in one block solve: one pass through the factor (or one block CG) instead of 2–4.
+        dp, solves, factorizations = solution.solve_linear_counted(rhs)
+    else:
+        active = np.asarray(solution.active)
+        dp = np.zeros(rhs.shape)
+        dp[active] = subcell_factor(solution, segments).solve(rhs[active])
+        solves, factorizations = rhs.shape[1], 1
+        gradient = corrected_force_gradient(gradient, grid, segments, bearing.rotor_radius)
     df = np.column_stack([_force_of_free(gradient, solution, dp[:, k]) for k in range(len(columns))])
     dfdq = df[:, :2]
     dfdv = df[:, 2:] if velocity else None
