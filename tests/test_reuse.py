@@ -105,16 +105,26 @@ def test_reuse_needs_the_same_problem():
 
 
 @pytest.mark.parametrize("cavitation", CAVITATION)
-def test_equilibrium_ends_on_an_exact_factor(cavitation):
-    """The equilibrium's solution carries an exact factorization, so K and C cost four triangular solves and no
-    factorization beyond the one of the sub-cell rupture line (Reynolds); its counts add up over the Newton
-    iterates."""
+def test_equilibrium_ends_on_the_factor_its_coefficients_need(cavitation):
+    """Gumbel: the equilibrium's solution carries an exact factorization, so K and C cost four triangular solves
+    and no factorization. Reynolds: K and C factorize their own matrix (the rupture line within the cell), so the
+    last Newton step's solve is preconditioned with the previous factor instead of factorized — the same field
+    to 1e-11, one factorization fewer — and K and C cost one. The counts add up over the Newton iterates."""
     case = _case(cavitation)
     eq = find_equilibrium(case.problem, case.speed, case.load)
-    assert eq.converged and isinstance(eq.solution.factor, FilmFactor)
     kc = dynamic_coefficients(eq.solution)
-    expected = 1 if cavitation == "reynolds" else 0
-    assert (kc.pressure_solves, kc.factorizations, kc.linear_solves) == (0, expected, 4)
+    if cavitation == "reynolds":
+        assert eq.converged and isinstance(eq.solution.factor, IterativeFactor)
+        assert (kc.pressure_solves, kc.factorizations, kc.linear_solves) == (0, 1, 4)
+        direct = solve_pressure(case.problem, eq.solution.state, case.speed, start=eq.solution)
+        scale = np.abs(direct.pressure).max()
+        assert np.abs(eq.solution.pressure - direct.pressure).max() <= REUSE_TOL * scale
+        fresh = dynamic_coefficients(direct)
+        for a, b in ((kc.stiffness, fresh.stiffness), (kc.damping, fresh.damping)):
+            assert np.abs(a - b).max() <= REUSE_TOL * np.abs(b).max()
+    else:
+        assert eq.converged and isinstance(eq.solution.factor, FilmFactor)
+        assert (kc.pressure_solves, kc.factorizations, kc.linear_solves) == (0, 0, 4)
     assert eq.factorizations <= eq.pressure_solves * (3 if cavitation == "reynolds" else 1)
     assert eq.linear_solves >= eq.pressure_solves + 2 * eq.iterations
 
@@ -143,12 +153,12 @@ def test_sample_equals_the_implementation_before(cavitation, grid):
 
 def test_grooved_bore_sample_reuses_and_ends_exact():
     """The grooved lemon bore (Reynolds, groove edges within the cell) at 96 x 24 (nested-iteration start):
-    converged, exact final factor, K and C equal to those of a fresh direct solve at the same state."""
+    converged, K and C equal to those of a fresh direct solve at the same state."""
     gap = math.radians(12.0)
     bearing = Bearing(Elliptical(0.015, 90e-6, 0.4), 0.02, (Groove(0.0, gap), Groove(math.pi, gap)))
     problem = FilmProblem(bearing, Fluid(0.05449, 870.0), Grid(96, 24, 0.02), ModelOptions(cavitation="reynolds"))
     eq = find_equilibrium(problem, 261.8, 100.0)
-    assert eq.converged and isinstance(eq.solution.factor, FilmFactor)
+    assert eq.converged
     kc = dynamic_coefficients(eq.solution)
     fresh = dynamic_coefficients(solve_pressure(problem, eq.solution.state, 261.8, start=eq.solution))
     for a, b in ((kc.stiffness, fresh.stiffness), (kc.damping, fresh.damping)):

@@ -43,6 +43,12 @@ COARSE_FACTOR = 4
 COARSE_TOLERANCE = 1e-3
 #: Default target residual |f + W| / W of the equilibrium.
 TOLERANCE = 1e-10
+#: Residual from which the next Newton step is expected to be the last (Newton is quadratic there: measured on
+#: the paper's cases the residual goes 3e-4 → 3e-8 → 3e-14). Where K and C factorize their own matrix
+#: (``coefficients_refactorize``: Reynolds cavitation), that step's pressure solve is preconditioned with the
+#: current factor (conjugate gradients, a few triangular solves, exact to 1e-14) instead of factorized: the
+#: factorization would serve nothing after it.
+LAST_STEP_RESIDUAL = 1e-6
 #: Weight of the bore's gap along the load (against the clearance F) in the clearance of the plain-bearing start
 #: (:func:`initial_guess`).
 START_GAP_WEIGHT = 0.7
@@ -88,8 +94,9 @@ def coarse_problem(problem: FilmProblem) -> FilmProblem | None:
 class EquilibriumResult:
     """Equilibrium position and the solution there.
 
-    position : (2,) rotor centre (x, y), m; solution : the pressure solution at it (its factor is reused for
-    the dynamic coefficients; ``solution.state`` is the whole equilibrium state, tilt included);
+    position : (2,) rotor centre (x, y), m; solution : the pressure solution at it (its exact factor is reused
+    by the dynamic coefficients, except where they factorize their own matrix — Reynolds cavitation, see
+    :data:`LAST_STEP_RESIDUAL`; ``solution.state`` is the whole equilibrium state, tilt included);
     residual : |f + W| / W; iterations : Newton iterations; pressure_solves, factorizations, linear_solves :
     work counts; converged, message : outcome.
     """
@@ -318,8 +325,8 @@ def find_equilibrium(
                     grid = start_problem.grid
                     start_message = f" (started from a {grid.n_theta}x{grid.n_z} grid)"
 
-    def solve(state: RotorState, previous: PressureSolution | None) -> PressureSolution:
-        s = solve_pressure(problem, state, speed, start=previous)
+    def solve(state: RotorState, previous: PressureSolution | None, reuse: bool = False) -> PressureSolution:
+        s = solve_pressure(problem, state, speed, start=previous, reuse_factor=reuse)
         counts["pressure"] += 1
         counts["factorizations"] += s.factorizations
         counts["linear"] += s.solves
@@ -353,6 +360,7 @@ def find_equilibrium(
                 f"film reached was {smallest_film:.4g} m ({smallest_film / c:.3g} of the clearance) with the "
                 f"film force still {residual:.3g} W short of the load"
             )
+        last = problem.cavitation_model.coefficients_refactorize and residual <= LAST_STEP_RESIDUAL
         accepted = False
         for _ in range(MAX_BACKTRACKS):
             trial = sol.state.moved(*step)
@@ -360,7 +368,7 @@ def find_equilibrium(
                 step *= 0.5
                 continue
             try:
-                trial_sol = solve(trial, sol)
+                trial_sol = solve(trial, sol, reuse=last)
             except ContactError:
                 step *= 0.5
                 continue

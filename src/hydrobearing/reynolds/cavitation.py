@@ -186,12 +186,16 @@ class CavitationModel:
     """Interface of a cavitation strategy (stateless; one shared instance per model in :data:`CAVITATION_MODELS`).
 
     name : the ``[model] cavitation`` string; default_grid : (n_theta, n_z) for a case that names no grid;
-    clips_solution : True when the physical field is the linear solution clipped at p_cav.
+    clips_solution : True when the physical field is the linear solution clipped at p_cav;
+    coefficients_refactorize : see below.
     """
 
     name: str = ""
     default_grid: tuple[int, int] = (0, 0)
     clips_solution: bool = False
+    #: True when K and C factorize a matrix of their own (the rupture line within the cell) instead of solving
+    #: against the equilibrium's final factor, which then need not be exact.
+    coefficients_refactorize: bool = False
 
     def solve(
         self,
@@ -270,6 +274,7 @@ class ReynoldsCavitation(CavitationModel):
     """Swift–Stieber: the linear complementarity problem, solved by the primal–dual active-set method."""
 
     name = "reynolds"
+    coefficients_refactorize = True
     #: As for Gumbel, from the same grid study: the Reynolds rupture line moves by whole nodes between grids,
     #: so it needs a finer grid than the Gumbel field.
     default_grid = (128, 32)
