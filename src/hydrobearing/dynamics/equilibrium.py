@@ -54,12 +54,12 @@ LAST_STEP_RESIDUAL = 1e-6
 START_GAP_WEIGHT = 0.7
 
 
-def _coarse(grid: Grid) -> Grid | None:
+def _coarse(grid: Grid, ratio: float) -> Grid | None:
+    """The start grid, or None when the fine grid has fewer than ``ratio`` times its nodes (the cavitation model's
+    :attr:`~hydrobearing.reynolds.cavitation.CavitationModel.coarse_start_ratio`: a coarse equilibrium has a fixed
+    per-call overhead and pays only where it saves enough fine work)."""
     n_theta, n_z = max(32, grid.n_theta // COARSE_FACTOR), max(8, grid.n_z // COARSE_FACTOR)
-    # A coarse equilibrium has a fixed per-call overhead and saves two fine iterations: measured (grooved lemon
-    # bore, Reynolds) it pays from 8x the coarse nodes on (96 × 24: 9 factorizations instead of 17, 125 vs 193 ms
-    # per sample) and loses at 4x (elliptical m = 0.4, Gumbel, 64 × 16: 73 vs 68 ms).
-    if n_theta * n_z * 8 > grid.n_theta * grid.n_z:
+    if n_theta * n_z * ratio > grid.n_theta * grid.n_z:
         return None
     return Grid(n_theta, n_z, grid.length)
 
@@ -72,7 +72,7 @@ def coarse_problem(problem: FilmProblem) -> FilmProblem | None:
     start, which the fine Newton iteration corrects. Where even that cannot be represented (widened grooves
     that would overlap, an axial extent below one coarse plane) there is no coarse start.
     """
-    grid = _coarse(problem.grid)
+    grid = _coarse(problem.grid, problem.cavitation_model.coarse_start_ratio)
     if grid is None:
         return None
     bearing = problem.bearing

@@ -196,6 +196,11 @@ class CavitationModel:
     #: True when K and C factorize a matrix of their own (the rupture line within the cell) instead of solving
     #: against the equilibrium's final factor, which then need not be exact.
     coefficients_refactorize: bool = False
+    #: The equilibrium starts from one on a grid 4× coarser each way when the user's grid has at least this many
+    #: times its nodes (:func:`~hydrobearing.dynamics.equilibrium.coarse_problem`). Measured per cold-start sample
+    #: (one core, 16 December, load 0.3–1.3): Gumbel, elliptical m = 0.4, loses at 4× (64 × 16: 73 vs 68 ms) and
+    #: at 6.25× (80 × 20: 49.3 vs 46.8 ms), pays from 8× (grooved lemon bore, 96 × 24: 125 vs 193 ms).
+    coarse_start_ratio: float = 8.0
 
     def solve(
         self,
@@ -275,6 +280,10 @@ class ReynoldsCavitation(CavitationModel):
 
     name = "reynolds"
     coefficients_refactorize = True
+    #: The coarse start also hands over its cavitated set, so it pays earlier: at 6.25× (80 × 20) 54.5 vs 68.8 ms
+    #: on the grooved lemon bore and 58.6 vs 68.7 ms on the elliptical case; at 4× (64 × 16) it loses, 49.1 vs
+    #: 46.9 and 53.5 vs 52.0 ms.
+    coarse_start_ratio = 6.0
     #: As for Gumbel, from the same grid study: the Reynolds rupture line moves by whole nodes between grids,
     #: so it needs a finer grid than the Gumbel field.
     default_grid = (128, 32)
