@@ -7,6 +7,9 @@ their median, 95th percentile and maximum against the goal; R² per output; the 
 predicted 95 % band; the worst points with their groups; and a figure of the worst term error against S.
 
     python benchmarks/surrogate_hidden.py [--model pretrained] [--hidden data/general-hidden] [--out report/hidden]
+
+The main job's model is scored the same way on its own box: ``hydrobearing generate datasets/demo-hidden.toml
+--out data/demo-hidden``, then ``--model report/models/demo/nn --hidden data/demo-hidden --training-grid 64x16``.
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ import numpy as np
 from hydrobearing import datasets, surrogates
 from hydrobearing.surrogates import groups, metrics
 from hydrobearing.surrogates.ensemble import Z95, coverage
-from hydrobearing.surrogates.general import base_of, query_from_rows
+from hydrobearing.surrogates.general import GeneralSurrogate, base_of, query_from_rows
 
 
 def main() -> None:
@@ -49,15 +52,21 @@ def main() -> None:
     ok = frame[frame["status"] == "ok"].reset_index(drop=True)
     print(f"{args.hidden}: {len(frame)} hidden points, {len(frame) - len(ok)} failed in the solver (left out)")
     query = query_from_rows(ok, base_of(frame))
-    predicted = model.predict(query)
+    general = isinstance(model, GeneralSurrogate)
+    # A model of one bearing (the main job's, datasets/demo-hidden.toml) is queried on its own input columns.
+    predicted = model.predict(query if general else ok[list(model.input_names)])
     errors = metrics.point_errors(ok, predicted)
     summary = metrics.goal_summary(errors)
     scores = metrics.score_outputs(ok, predicted, groups.OUTPUTS)
-    half = Z95 * predicted[[f"{n}_std" for n in groups.OUTPUTS]].to_numpy()
-    err = predicted[list(groups.OUTPUTS)].to_numpy() - ok[list(groups.OUTPUTS)].to_numpy(dtype=float)
-    cover = dict(zip(groups.OUTPUTS, coverage(err, half).tolist(), strict=True))
+    if general:
+        half = Z95 * predicted[[f"{n}_std" for n in groups.OUTPUTS]].to_numpy()
+        err = predicted[list(groups.OUTPUTS)].to_numpy() - ok[list(groups.OUTPUTS)].to_numpy(dtype=float)
+        cover = dict(zip(groups.OUTPUTS, coverage(err, half).tolist(), strict=True))
+    else:  # no error bars to check
+        cover = {name: float("nan") for name in groups.OUTPUTS}
     print(metrics.format_goal(summary))
-    print(f"outside the domain: {int(predicted['outside_domain'].sum())} of {len(ok)}")
+    if general:
+        print(f"outside the domain: {int(predicted['outside_domain'].sum())} of {len(ok)}")
     print("\noutput              R²         share of errors inside the 95 % band")
     for name in groups.OUTPUTS:
         print(f"{name:<19} {scores.loc[name, 'r2']:.6f}   {cover[name]:.3f}")
@@ -85,7 +94,7 @@ def main() -> None:
         ax.set_title(f"{label}: {len(ok)} hidden points")
         ax.legend(fontsize=8)
         fig.colorbar(sc, ax=ax, label="eccentricity ratio ε")
-    fig.suptitle("General surrogate against fresh solver runs (finer grid)")
+    fig.suptitle(f"{'General' if general else 'Main-job'} surrogate against fresh solver runs (finer grid)")
     fig.savefig(out / "hidden_errors.png", dpi=120)
     record = {
         "goal": summary,
