@@ -22,7 +22,7 @@ g (1 − s)/s, so the matrix stays symmetric and positive definite. The force qu
 segment from j, δp is linear from δp_j to zero at s. Only the θ-segments are moved (the rupture line of a journal
 bearing runs across them); a cavitated node with film on both θ sides is left on the node.
 
-Measured on the grooved lemon bore at a fixed position (tests/test_rupture.py fits it): the observed order of K
+Measured on the grooved lemon bore at a fixed position (tests/test_grooves.py fits it): the observed order of K
 and C rises from 0.06–1.99 to 1.83–2.18 on three grid sequences. The Newton step of the equilibrium keeps the
 node-based linearization: that is the exact derivative of the discrete force, which its convergence needs.
 """
