@@ -284,8 +284,9 @@ class ReynoldsCavitation(CavitationModel):
     #: on the grooved lemon bore and 58.6 vs 68.7 ms on the elliptical case; at 4× (64 × 16) it loses, 49.1 vs
     #: 46.9 and 53.5 vs 52.0 ms.
     coarse_start_ratio = 6.0
-    #: As for Gumbel, from the same grid study: the Reynolds rupture line moves by whole nodes between grids,
-    #: so it needs a finer grid than the Gumbel field.
+    #: From the same grid study and the general surrogate's hidden points (docs/equilibrium-coefficients.md): with
+    #: K and C's rupture line within the cell the paper's cases pass from 80 × 20, but over the general domain a
+    #: thin film (ε ≈ 0.94) is 14 % off at 96 × 24 and within 1.9 % at 128 × 32.
     default_grid = (128, 32)
     clips_solution = False
 
