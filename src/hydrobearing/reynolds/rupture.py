@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .factor import factorize, principal_submatrix, symmetric_csr
+from .factor import factorize, principal_submatrix
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,10 +67,11 @@ def rupture_segments(solution) -> RuptureSegments:
     film[unknown] = solution.active
     cavitated = unknown & ~film
     p_cav = solution.options.p_cav
+    b = op.rhs(solution.velocity)
     w = np.zeros(shape)
     full = np.zeros(shape)
-    w[unknown] = op.residual(solution.raw_pressure, solution.velocity)
-    full[unknown] = p_cav * (op.matrix @ np.ones(op.n_free)) - op.rhs(solution.velocity)
+    w[unknown] = op.matrix @ np.asarray(solution.raw_pressure)[unknown] - b
+    full[unknown] = p_cav * (op.matrix @ np.ones(op.n_free)) - b
     # Cavitated fraction of each cell; only meaningful where the cell has a source to cavitate (w_full > 0).
     phi = np.divide(w, full, out=np.full(shape, np.nan), where=cavitated & (full > 0.0))
     parts = []
@@ -99,7 +100,7 @@ def subcell_factor(solution, segments: RuptureSegments):
     unknown_of = op.free.reshape(op.grid.shape)[segments.j, segments.i]
     s = segments.fraction
     extra = np.bincount(position[unknown_of], weights=segments.conductance * (1.0 - s) / s, minlength=int(active.sum()))
-    matrix = principal_submatrix(symmetric_csr(op.matrix), active)  # a new CSC matrix: its data may change
+    matrix = principal_submatrix(op.matrix, active)  # a new CSC matrix: its data may change
     # The diagonal in place (sorted indices, one entry per position): adding a sparse diagonal and converting
     # back would cost as much as a third of the factorization.
     columns = np.repeat(np.arange(matrix.shape[0]), np.diff(matrix.indptr))
