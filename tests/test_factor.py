@@ -113,3 +113,53 @@ def test_a_layout_is_reused_only_for_its_own_pattern(monkeypatch):
         x = lu.solve(rhs)
         # Backward error of a stable factorization: measured 4e-17 of max|A| max|x|.
         assert np.abs(matrix @ x - rhs).max() <= 1e-12 * abs(matrix).max() * np.abs(x).max()
+
+
+def _cavitated_arc(matrix_grid, start_deg, stop_deg):
+    """A film set: every unknown outside the θ-arc [start, stop) (deg, may wrap through 0) — a Reynolds-like film
+    interrupted by cavitated planes."""
+    n_theta, n_z = matrix_grid
+    theta = (np.arange(n_theta) * 360.0 / n_theta)[:, None] * np.ones((1, n_z - 2))
+    arc = (theta - start_deg) % 360.0 < (stop_deg - start_deg) % 360.0
+    return ~arc.ravel()
+
+
+@pytest.mark.parametrize("arc", [(200.0, 300.0), (330.0, 40.0)])
+def test_a_film_interrupted_by_cavitated_planes_is_factorized_from_the_cut(arc):
+    """The film set numbered from the end of its cavitated arc (also when the film wraps through θ = 0): the band
+    is the open ring's, n_z − 2, not the closed ring's 2 n_z; the solution is SuperLU's on the sub-matrix, and a
+    diagonal added in the subset's numbering is the sub-matrix's diagonal changed."""
+    grid = (96, 24)
+    matrix = _matrix(grid)
+    keep = _cavitated_arc(grid, *arc)
+    lu = factor.subset_band_factor(matrix, keep)
+    assert isinstance(lu, BandedCholesky)
+    assert lu.factor.shape[0] - 1 == grid[1] - 2
+    sub = principal_submatrix(matrix, keep)
+    rhs = np.random.default_rng(3).normal(size=(sub.shape[0], 2))
+    ref = _superlu(sub).solve(rhs)
+    assert np.abs(lu.solve(rhs) - ref).max() <= SAME_TOL * np.abs(ref).max()
+    extra = np.random.default_rng(4).random(sub.shape[0]) * sub.diagonal()
+    moved = factor.subset_band_factor(matrix, keep, extra)
+    ref = _superlu(sub + sp.diags(extra)).solve(rhs)
+    assert np.abs(moved.solve(rhs) - ref).max() <= SAME_TOL * np.abs(ref).max()
+    # factor_film takes this route for a subset, and counts one factorization
+    film = factor.factor_film(factor.symmetric_csr(matrix), keep)
+    assert isinstance(film.lu, BandedCholesky) and film.factorizations == 1
+    full = np.zeros((matrix.shape[0], 2))
+    full[keep] = rhs
+    assert np.abs(film.solve(full)[keep] - _superlu(sub).solve(rhs)).max() <= SAME_TOL * np.abs(ref).max()
+
+
+def test_a_film_set_without_a_cavitated_plane_is_reordered_as_before():
+    """Scattered cavitated nodes leave no plane free: cut anywhere, the ring's wrap couplings stay long, so the
+    direct route declines and factor_film reorders the sub-matrix (reverse Cuthill–McKee) as before."""
+    matrix = _matrix((64, 16))
+    keep = np.random.default_rng(1).random(matrix.shape[0]) < 0.8
+    assert factor.subset_band_factor(matrix, keep) is None
+    film = factor.factor_film(factor.symmetric_csr(matrix), keep)
+    sub = principal_submatrix(matrix, keep)
+    rhs = np.random.default_rng(2).normal(size=matrix.shape[0])
+    ref = _superlu(sub).solve(rhs[keep])
+    assert np.abs(film.solve(rhs)[keep] - ref).max() <= SAME_TOL * np.abs(ref).max()
+    assert factor.subset_band_factor(matrix, np.ones(matrix.shape[0], bool)) is None  # the whole set: as before

@@ -140,6 +140,95 @@ def _banded(matrix: sp.csc_matrix) -> BandedCholesky | None:
     return BandedCholesky(factor, layout.order)
 
 
+def _cut_order(base: np.ndarray, n: int) -> np.ndarray:
+    """Positions within ``base`` (sorted unknowns of an n-unknown ring) in the order that starts after its largest
+    gap, cyclically: the natural numbering cut open where the set is interrupted longest."""
+    gaps = np.diff(base)
+    k = int(np.argmax(gaps)) if gaps.size else -1
+    if k < 0 or base[0] + n - base[-1] >= gaps[k]:  # the wrap-around gap is the largest: the natural order
+        return np.arange(base.size)
+    return np.concatenate([np.arange(k + 1, base.size), np.arange(k + 1)])
+
+
+@dataclass(frozen=True, eq=False)
+class _RingEntries:
+    """The lower triangle (row ≥ column, natural numbering) of a symmetric film matrix's CSR pattern."""
+
+    indptr: np.ndarray  # the pattern it was made for (checked on every cache hit)
+    indices: np.ndarray
+    rows: np.ndarray
+    columns: np.ndarray
+    position: np.ndarray  # index of each entry in the CSR data
+    ring_band: int  # the largest |row − column| below n/2: the ring's bandwidth without its wrap couplings
+
+
+#: By sparsity pattern, as :data:`_LAYOUTS`: the Newton iterates and the K/C solves of one problem share one.
+_RING_ENTRIES: dict[tuple, _RingEntries] = {}
+
+
+def _ring_entries(csr: sp.csr_matrix) -> _RingEntries:
+    n = csr.shape[0]
+    key = (n, csr.nnz, hash(csr.indptr.tobytes()), hash(csr.indices.tobytes()))
+    entry = _RING_ENTRIES.get(key)
+    if entry is not None and np.array_equal(entry.indptr, csr.indptr) and np.array_equal(entry.indices, csr.indices):
+        return entry
+    rows = np.repeat(np.arange(n), np.diff(csr.indptr))
+    columns = csr.indices.astype(np.int64)
+    position = np.flatnonzero(rows >= columns)
+    distance = rows[position] - columns[position]
+    entry = _RingEntries(
+        csr.indptr.copy(),
+        csr.indices.copy(),
+        rows[position],
+        columns[position],
+        position,
+        int(distance[distance < n // 2].max(initial=0)),
+    )
+    if len(_RING_ENTRIES) >= _MAX_LAYOUTS:
+        _RING_ENTRIES.pop(next(iter(_RING_ENTRIES)))
+    _RING_ENTRIES[key] = entry
+    return entry
+
+
+def subset_band_factor(matrix: sp.spmatrix, keep: np.ndarray, diagonal: np.ndarray | None = None):
+    """Banded Cholesky of A[keep][:, keep] (+ ``diagonal`` added, (|keep|,), in the subset's numbering) of a
+    symmetric film matrix, built straight from A's entries, or None where the cut-open ordering does not apply.
+
+    The film matrix is a ring of θ-planes in its natural (C-order) numbering: banded with half-bandwidth about
+    n_z but for the couplings between the last and the first plane. A film set with Reynolds cavitation is
+    interrupted by cavitated planes; numbered from the end of its longest interruption it is banded with the
+    ring's open bandwidth — about what reverse Cuthill–McKee finds (measured at 128 × 32: 30 against 31), without
+    extracting the sub-matrix and reordering it. Where the set has no interruption longer than a coupling, the
+    cut leaves a long coupling and None is returned: the caller reorders as before (:func:`factorize`).
+    """
+    csr = matrix if sp.isspmatrix_csr(matrix) else symmetric_csr(matrix)
+    n = csr.shape[0]
+    base = np.flatnonzero(keep)
+    m = base.size
+    if m == 0 or m == n:
+        return None
+    ring = _ring_entries(csr)
+    order = _cut_order(base, n)
+    rank = np.full(n, -1, dtype=np.int64)
+    rank[base[order]] = np.arange(m)
+    r, c = rank[ring.rows], rank[ring.columns]
+    inside = (r >= 0) & (c >= 0)
+    r, c = r[inside], c[inside]
+    offset = np.abs(r - c)
+    b = int(offset.max(initial=0))
+    if b > ring.ring_band or m * b * b > MAX_BAND_WORK:
+        return None
+    band = np.zeros((b + 1, m))
+    band[offset, np.minimum(r, c)] = csr.data[ring.position[inside]]
+    if diagonal is not None:
+        band[0, rank[base]] += diagonal
+    try:
+        factor = la.cholesky_banded(band, lower=True, check_finite=False)
+    except la.LinAlgError:
+        return None
+    return BandedCholesky(factor, order)
+
+
 def factorize(matrix: sp.spmatrix):
     """Factor of a film matrix (symmetric, positive definite), an object with SuperLU's ``solve``.
 
@@ -258,7 +347,9 @@ def factor_film(matrix: sp.spmatrix, film: np.ndarray, previous: FilmFactor | No
     base = np.flatnonzero(film)
     # The whole set (Gumbel, the unconstrained start) needs no slicing: sparse fancy indexing costs more than the
     # factorization of a small grid.
-    lu = factorize(matrix if base.size == film.size else principal_submatrix(matrix, film))
+    lu = None if base.size == film.size else subset_band_factor(matrix, film)
+    if lu is None:
+        lu = factorize(matrix if base.size == film.size else principal_submatrix(matrix, film))
     empty = np.zeros(0, np.int64)
     return FilmFactor(matrix, film, base, lu, empty, empty, None, None, None, factorizations=1, solves=0)
 
@@ -274,7 +365,11 @@ def _bordered(
         return FilmFactor(matrix, film, base, lu, added, removed, None, None, None, factorizations=0, solves=0)
     # The added nodes' rows, dense (g ≤ MAX_BORDER rows): A_0G = rows[:, base]ᵀ by symmetry, A_GG = rows[:, added].
     # Slicing rows of a CSR matrix is cheap; slicing its columns is not.
-    rows = matrix.tocsr()[added].toarray() if g else np.zeros((0, film.size))
+    csr = matrix if sp.isspmatrix_csr(matrix) else matrix.tocsr()
+    rows = np.zeros((g, film.size))
+    for row, node in enumerate(added):  # g ≤ MAX_BORDER rows: a loop costs less than sparse fancy indexing
+        start, stop = csr.indptr[node], csr.indptr[node + 1]
+        rows[row, csr.indices[start:stop]] = csr.data[start:stop]
     b = np.zeros((n0, g + k))
     b[:, :g] = rows[:, base].T
     b[removed, g + np.arange(k)] = 1.0

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .factor import factorize, principal_submatrix
+from .factor import factorize, principal_submatrix, subset_band_factor
 
 
 @dataclass(frozen=True, eq=False)
@@ -100,6 +100,9 @@ def subcell_factor(solution, segments: RuptureSegments):
     unknown_of = op.free.reshape(op.grid.shape)[segments.j, segments.i]
     s = segments.fraction
     extra = np.bincount(position[unknown_of], weights=segments.conductance * (1.0 - s) / s, minlength=int(active.sum()))
+    direct = subset_band_factor(op.matrix, active, extra)
+    if direct is not None:
+        return direct
     matrix = principal_submatrix(op.matrix, active)  # a new CSC matrix: its data may change
     # The diagonal in place (sorted indices, one entry per position): adding a sparse diagonal and converting
     # back would cost as much as a third of the factorization.
