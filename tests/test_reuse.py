@@ -104,6 +104,24 @@ def test_reuse_needs_the_same_problem():
     assert isinstance(s.factor, FilmFactor) and s.factorizations >= 1
 
 
+def test_a_coarse_cavitated_set_maps_its_cavitated_planes_onto_the_fine_grid():
+    """The nested-iteration start hands the coarse cavitated set to the fine grid node by nearest node; the rows
+    next to the ends take the nearest *interior* coarse row (the coarse end rows are prescribed, not film), so a
+    θ-plane cavitated across the coarse film is cavitated across the fine one and the fine film set is still cut
+    open by a whole plane (its band factorization starts from the cut, reynolds/factor.py)."""
+    case = _case("reynolds", grid=(128, 32))
+    coarse = case.problem.on_grid(Grid(32, 8, case.bearing.length))
+    start = find_equilibrium(coarse, case.speed, case.load).solution
+    n_t, n_z = coarse.grid.n_theta, coarse.grid.n_z
+    coarse_cav = ~np.asarray(start.active).reshape(n_t, n_z - 2)
+    whole = coarse_cav.all(axis=1)
+    assert whole.any()  # the case has cavitated planes on the coarse grid
+    fine_cav = case.problem.cavitation_model.warm_start(start, case.problem).reshape(128, 30)
+    fine_whole = fine_cav.all(axis=1)
+    nearest = np.rint(case.problem.grid.theta / coarse.grid.dtheta).astype(int) % n_t
+    assert np.array_equal(fine_whole, whole[nearest])
+
+
 @pytest.mark.parametrize("cavitation", CAVITATION)
 def test_equilibrium_ends_on_the_factor_its_coefficients_need(cavitation):
     """Gumbel: the equilibrium's solution carries an exact factorization, so K and C cost four triangular solves

@@ -326,13 +326,15 @@ class ReynoldsCavitation(CavitationModel):
         if old is problem or old == problem:
             return ~np.asarray(solution.active)
         # Another grid (the nested-iteration start): the nearest node's state, which misses the rupture line by
-        # at most a coarse cell — the active-set iteration moves it from there.
+        # at most a coarse cell — the active-set iteration moves it from there. Axially the nearest *interior*
+        # node: the coarse end rows are prescribed, and read as film they would put film nodes into every
+        # cavitated plane, which the film factorization's cut ordering needs whole (factor.subset_band_factor).
         cavitated = np.zeros(old.grid.size, bool)
         cavitated[old.pattern.free >= 0] = ~np.asarray(solution.active)
         cavitated = cavitated.reshape(old.grid.shape)
         grid = problem.grid
         j = np.rint(grid.theta / old.grid.dtheta).astype(int) % old.grid.n_theta
-        i = np.clip(np.rint(grid.z / old.grid.dz).astype(int), 0, old.grid.n_z - 1)
+        i = np.clip(np.rint(grid.z / old.grid.dz).astype(int), 1, old.grid.n_z - 2)
         return cavitated[j][:, i].ravel()[problem.pattern.free >= 0]
 
 
