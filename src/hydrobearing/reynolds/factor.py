@@ -97,30 +97,38 @@ _LAYOUTS: dict[tuple, _BandLayout] = {}
 _MAX_LAYOUTS = 16
 
 
-def _layout(matrix: sp.csc_matrix) -> _BandLayout:
+def _by_pattern(cache: dict, matrix: sp.spmatrix, build):
+    """The entry of ``cache`` for ``matrix``'s sparsity pattern, made by ``build(matrix)`` on a miss (an object with
+    ``indptr`` and ``indices`` copies of the pattern); at most :data:`_MAX_LAYOUTS` kept, the oldest dropped."""
+    key = (matrix.shape[0], matrix.nnz, hash(matrix.indptr.tobytes()), hash(matrix.indices.tobytes()))
+    entry = cache.get(key)
+    # A hash hit is checked against the stored pattern: a collision must not reuse another pattern's entry.
+    same = entry is not None and np.array_equal(entry.indptr, matrix.indptr)
+    if same and np.array_equal(entry.indices, matrix.indices):
+        return entry
+    entry = build(matrix)
+    if len(cache) >= _MAX_LAYOUTS:
+        cache.pop(next(iter(cache)))
+    cache[key] = entry
+    return entry
+
+
+def _make_layout(matrix: sp.csc_matrix) -> _BandLayout:
     n = matrix.shape[0]
-    key = (n, matrix.nnz, hash(matrix.indptr.tobytes()), hash(matrix.indices.tobytes()))
-    layout = _LAYOUTS.get(key)
-    # A hash hit is checked against the stored pattern: a collision must not reuse another pattern's layout.
-    if layout is not None and not (
-        np.array_equal(layout.indptr, matrix.indptr) and np.array_equal(layout.indices, matrix.indices)
-    ):
-        layout = None
-    if layout is None:
-        order = reverse_cuthill_mckee(matrix, symmetric_mode=True)
-        rank = np.empty(n, dtype=np.int64)
-        rank[order] = np.arange(n)
-        col = rank[np.repeat(np.arange(n), np.diff(matrix.indptr))]
-        row = rank[matrix.indices]
-        lower = row >= col
-        offset = row[lower] - col[lower]
-        layout = _BandLayout(
-            matrix.indptr.copy(), matrix.indices.copy(), order, lower, offset, col[lower], int(offset.max(initial=0))
-        )
-        if len(_LAYOUTS) >= _MAX_LAYOUTS:
-            _LAYOUTS.pop(next(iter(_LAYOUTS)))
-        _LAYOUTS[key] = layout
-    return layout
+    order = reverse_cuthill_mckee(matrix, symmetric_mode=True)
+    rank = np.empty(n, dtype=np.int64)
+    rank[order] = np.arange(n)
+    col = rank[np.repeat(np.arange(n), np.diff(matrix.indptr))]
+    row = rank[matrix.indices]
+    lower = row >= col
+    offset = row[lower] - col[lower]
+    return _BandLayout(
+        matrix.indptr.copy(), matrix.indices.copy(), order, lower, offset, col[lower], int(offset.max(initial=0))
+    )
+
+
+def _layout(matrix: sp.csc_matrix) -> _BandLayout:
+    return _by_pattern(_LAYOUTS, matrix, _make_layout)
 
 
 def _banded(matrix: sp.csc_matrix) -> BandedCholesky | None:
@@ -166,17 +174,13 @@ class _RingEntries:
 _RING_ENTRIES: dict[tuple, _RingEntries] = {}
 
 
-def _ring_entries(csr: sp.csr_matrix) -> _RingEntries:
+def _make_ring_entries(csr: sp.csr_matrix) -> _RingEntries:
     n = csr.shape[0]
-    key = (n, csr.nnz, hash(csr.indptr.tobytes()), hash(csr.indices.tobytes()))
-    entry = _RING_ENTRIES.get(key)
-    if entry is not None and np.array_equal(entry.indptr, csr.indptr) and np.array_equal(entry.indices, csr.indices):
-        return entry
     rows = np.repeat(np.arange(n), np.diff(csr.indptr))
     columns = csr.indices.astype(np.int64)
     position = np.flatnonzero(rows >= columns)
     distance = rows[position] - columns[position]
-    entry = _RingEntries(
+    return _RingEntries(
         csr.indptr.copy(),
         csr.indices.copy(),
         rows[position],
@@ -184,10 +188,6 @@ def _ring_entries(csr: sp.csr_matrix) -> _RingEntries:
         position,
         int(distance[distance < n // 2].max(initial=0)),
     )
-    if len(_RING_ENTRIES) >= _MAX_LAYOUTS:
-        _RING_ENTRIES.pop(next(iter(_RING_ENTRIES)))
-    _RING_ENTRIES[key] = entry
-    return entry
 
 
 def subset_band_factor(matrix: sp.spmatrix, keep: np.ndarray, diagonal: np.ndarray | None = None):
@@ -201,13 +201,13 @@ def subset_band_factor(matrix: sp.spmatrix, keep: np.ndarray, diagonal: np.ndarr
     extracting the sub-matrix and reordering it. Where the set has no interruption longer than a coupling, the
     cut leaves a long coupling and None is returned: the caller reorders as before (:func:`factorize`).
     """
-    csr = matrix if sp.isspmatrix_csr(matrix) else symmetric_csr(matrix)
-    n = csr.shape[0]
+    n = matrix.shape[0]
     base = np.flatnonzero(keep)
     m = base.size
     if m == 0 or m == n:
         return None
-    ring = _ring_entries(csr)
+    csr = matrix if sp.isspmatrix_csr(matrix) else symmetric_csr(matrix)
+    ring = _by_pattern(_RING_ENTRIES, csr, _make_ring_entries)
     order = _cut_order(base, n)
     rank = np.full(n, -1, dtype=np.int64)
     rank[base[order]] = np.arange(m)
@@ -347,9 +347,10 @@ def factor_film(matrix: sp.spmatrix, film: np.ndarray, previous: FilmFactor | No
     base = np.flatnonzero(film)
     # The whole set (Gumbel, the unconstrained start) needs no slicing: sparse fancy indexing costs more than the
     # factorization of a small grid.
-    lu = None if base.size == film.size else subset_band_factor(matrix, film)
-    if lu is None:
-        lu = factorize(matrix if base.size == film.size else principal_submatrix(matrix, film))
+    if base.size == film.size:
+        lu = factorize(matrix)
+    else:
+        lu = subset_band_factor(matrix, film) or factorize(principal_submatrix(matrix, film))
     empty = np.zeros(0, np.int64)
     return FilmFactor(matrix, film, base, lu, empty, empty, None, None, None, factorizations=1, solves=0)
 
@@ -365,7 +366,7 @@ def _bordered(
         return FilmFactor(matrix, film, base, lu, added, removed, None, None, None, factorizations=0, solves=0)
     # The added nodes' rows, dense (g ≤ MAX_BORDER rows): A_0G = rows[:, base]ᵀ by symmetry, A_GG = rows[:, added].
     # Slicing rows of a CSR matrix is cheap; slicing its columns is not.
-    csr = matrix if sp.isspmatrix_csr(matrix) else matrix.tocsr()
+    csr = matrix if sp.isspmatrix_csr(matrix) else symmetric_csr(matrix)
     rows = np.zeros((g, film.size))
     for row, node in enumerate(added):  # g ≤ MAX_BORDER rows: a loop costs less than sparse fancy indexing
         start, stop = csr.indptr[node], csr.indptr[node + 1]
