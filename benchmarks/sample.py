@@ -31,6 +31,7 @@ from scipy.sparse.linalg import splu
 
 from hydrobearing.dynamics.coefficients import dynamic_coefficients
 from hydrobearing.dynamics.equilibrium import find_equilibrium
+from hydrobearing.reynolds import kernels
 from hydrobearing.reynolds.assembly import assemble
 from hydrobearing.reynolds.cavitation import CAVITATION_MODELS
 from hydrobearing.studies.sweep import ELLIPTICAL_OPERATION, WORN_OPERATION, paper_case
@@ -192,6 +193,8 @@ def main():
     parser.add_argument("--units-only", action="store_true", help="only the bare-LU units table")
     args = parser.parse_args()
     print("load average (1, 5, 15 min) {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()), f"on {os.cpu_count()} CPUs")
+    state = "on" if kernels.ENABLED else "off"
+    print(f"compiled kernels (reynolds/kernels.py): {state} ({kernels.JIT_VARIABLE}=0 turns them off)")
     units_table()
     if args.units_only:
         return

@@ -28,6 +28,8 @@ def check_finite(name: str, value: Any) -> float:
     Booleans and strings are refused rather than coerced: ``float(True)`` is 1 and ``float("261.8")`` parses,
     so ``stator_radius = true`` or ``speed = "261.8"`` in a TOML file would otherwise solve silently.
     """
+    if type(value) is float and math.isfinite(value):  # the common case, checked without the general tests
+        return value
     if isinstance(value, (bool, np.bool_, str, bytes)) or not isinstance(value, (numbers.Real, np.ndarray)):
         raise InvalidParameterError(f"{name} must be a finite number; got {value!r}")
     try:

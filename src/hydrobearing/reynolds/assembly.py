@@ -25,8 +25,9 @@ import scipy.sparse as sp
 from ..errors import ContactError
 from ..geometry.bearing import Bearing
 from ..geometry.rotor import RotorState, rotor_surface, rotor_surface_from_trig
-from .film import reynolds_coefficients, reynolds_coefficients_and_derivative
-from .grid import Grid
+from . import kernels
+from .film import SERIES, reynolds_coefficients, reynolds_coefficients_and_derivative
+from .grid import Grid, previous_plane
 from .problem import FilmProblem
 
 
@@ -164,6 +165,29 @@ def _face_terms(problem, state, speed, rotor_shift, derivative):
     one call (one pass of their series over the θ- and z-faces together: on the default grids the cost is the
     number of array operations, not their length)."""
     grid, fluid, options = problem.grid, problem.fluid, problem.options
+    # Groove edges within the cell: the conductance to a groove node is divided by the edge fraction s
+    # (ghost-point condition, :class:`~hydrobearing.reynolds.problem.StencilPattern`).
+    pat = problem.pattern
+    theta_factor = -pat.theta_scale / grid.dtheta**2
+    z_factor = -pat.z_scale / grid.dz**2
+    surface_speed = speed * problem.bearing.rotor_radius
+    if kernels.ENABLED and derivative and rotor_shift is None and options.film == "curved":
+        st, sz = problem.stator["theta_face"], problem.stator["z_face"]
+        ok, *terms = kernels.face_terms(
+            (st.radius, st.cos_theta, st.sin_theta, st.dz),
+            (sz.radius, sz.cos_theta, sz.sin_theta, sz.dz),
+            (state.x, state.y, state.tilt_x, state.tilt_y),
+            problem.bearing.rotor_radius,
+            fluid.viscosity,
+            surface_speed,
+            theta_factor,
+            z_factor,
+            SERIES,
+        )
+        if ok:  # (otherwise the numpy path below raises the ContactError that says where)
+            g_t, g_z, c0, ri_t, slope_t, slope_z, slope_c0 = terms
+            per_surface = FaceCoefficients(slope_t, slope_z, slope_c0, np.ones_like(ri_t))
+            return FaceCoefficients(g_t, g_z, c0, ri_t), per_surface
     # θ-faces (j+½, i) and z-faces (j, i+½); the surfaces are analytic, so they are evaluated there directly.
     ro_t, ri_t = grid_surfaces(problem, state, "theta_face")
     ro_z, ri_z = grid_surfaces(problem, state, "z_face")
@@ -171,7 +195,6 @@ def _face_terms(problem, state, speed, rotor_shift, derivative):
         ri_t, ri_z = ri_t + rotor_shift[0], ri_z + rotor_shift[1]
     _check_film(ro_t - ri_t, grid.theta_half, grid.z, "face")
     _check_film(ro_z - ri_z, grid.theta, grid.z_half, "face")
-    surface_speed = speed * problem.bearing.rotor_radius
     n_t = ri_t.size
     r_o = np.concatenate([ro_t.ravel(), ro_z.ravel()])
     r_i = np.concatenate([ri_t.ravel(), ri_z.ravel()])
@@ -182,11 +205,6 @@ def _face_terms(problem, state, speed, rotor_shift, derivative):
     def split(values, k):  # C0, C1 at the θ-faces, C2 at the z-faces
         return values[k][:n_t].reshape(grid.shape) if k < 2 else values[k][n_t:].reshape(shape_z)
 
-    # Groove edges within the cell: the conductance to a groove node is divided by the edge fraction s
-    # (ghost-point condition, :class:`~hydrobearing.reynolds.problem.StencilPattern`).
-    pat = problem.pattern
-    theta_factor = -pat.theta_scale / grid.dtheta**2
-    z_factor = -pat.z_scale / grid.dz**2
     faces = FaceCoefficients(split(terms, 1) * theta_factor, split(terms, 2) * z_factor, split(terms, 0), ri_t)
     if not derivative:
         return faces, None
@@ -195,11 +213,6 @@ def _face_terms(problem, state, speed, rotor_shift, derivative):
         split(slopes, 1) * theta_factor, split(slopes, 2) * z_factor, split(slopes, 0), np.ones_like(ri_t)
     )
     return faces, per_surface
-
-
-def _previous(a: np.ndarray) -> np.ndarray:
-    """a at node j − 1 along θ (periodic; the second-to-last axis): np.roll(a, 1, axis=-2) without its overhead."""
-    return np.concatenate((a[..., -1:, :], a[..., :-1, :]), axis=-2)
 
 
 def stencil_residual(
@@ -215,15 +228,43 @@ def stencil_residual(
     gt, gz = faces.g_theta, faces.g_z
     east = np.concatenate((p[1:], p[:1]), axis=0)
     flux_t = gt * (east - p)  # east face of node j
-    out = _previous(flux_t) - flux_t
+    out = previous_plane(flux_t) - flux_t
     flux_z = gz * (p[:, 1:] - p[:, :-1])  # (n_t, n_z-1): face i+½
     out[..., 1:-1] -= flux_z[..., 1:] - flux_z[..., :-1]
     c0 = faces.c0
     vx, vy = velocity
     if vx or vy:
         c0 = c0 + faces.rotor * (vx * np.sin(grid.theta_half) - vy * np.cos(grid.theta_half))[:, None]
-    out -= (c0 - _previous(c0)) / grid.dtheta
+    out -= (c0 - previous_plane(c0)) / grid.dtheta
     return out
+
+
+def _stencil_terms(faces: FaceCoefficients, problem: FilmProblem) -> tuple[np.ndarray, ...]:
+    """(values (5 n_free,): the diagonal then the E, W, N, S couplings of each unknown row; the right-hand side's
+    C0 difference; its squeeze parts per unit ẋ and ẏ, (n_free,) each) from the face coefficients."""
+    grid, pat = problem.grid, problem.pattern
+    j_r, i_r, west = pat.j, pat.i, pat.west
+    # Squeeze (docs/conventions.md): C0 += r_i (ẋ sin θ − ẏ cos θ) at the θ-faces.
+    trig = problem.stator["theta_face"]
+    if kernels.ENABLED:  # the same arithmetic, compiled (kernels.py)
+        return kernels.stencil_terms(
+            faces.g_theta, faces.g_z, faces.c0, faces.rotor, trig.sin_theta, trig.cos_theta, j_r, i_r, west, grid.dtheta
+        )
+    gt, gz = faces.g_theta, faces.g_z
+    g_e, g_w = gt[j_r, i_r], gt[west, i_r]
+    g_n, g_s = gz[j_r, i_r], gz[j_r, i_r - 1]
+    values = np.concatenate([g_e + g_w + g_n + g_s, -g_e, -g_w, -g_n, -g_s])
+
+    def face_difference(face_values: np.ndarray) -> np.ndarray:
+        return (face_values[j_r, i_r] - face_values[west, i_r]) / grid.dtheta
+
+    ri_t = faces.rotor
+    return (
+        values,
+        face_difference(faces.c0),
+        face_difference(ri_t * trig.sin_theta),
+        face_difference(-ri_t * trig.cos_theta),
+    )
 
 
 def assemble(problem: FilmProblem, state: RotorState, speed: float) -> FilmOperator:
@@ -237,31 +278,16 @@ def assemble(problem: FilmProblem, state: RotorState, speed: float) -> FilmOpera
     h = r_o - r_i
     _check_film(h, grid.theta, grid.z, "node")
     faces, face_derivatives = _face_terms(problem, state, speed, None, derivative=True)
-    gt, gz, c0, ri_t = faces.g_theta, faces.g_z, faces.c0, faces.rotor
     pat = problem.pattern
-    j_r, i_r, west = pat.j, pat.i, pat.west
-    n_free = j_r.size
-
-    g_e, g_w = gt[j_r, i_r], gt[west, i_r]
-    g_n, g_s = gz[j_r, i_r], gz[j_r, i_r - 1]
-    couplings = -np.concatenate([g_e, g_w, g_n, g_s])
-    values = np.concatenate([g_e + g_w + g_n + g_s, couplings[pat.in_matrix]])
-    matrix = sp.csc_matrix((values[pat.order], pat.indices, pat.indptr), shape=(n_free, n_free))
+    n_free = pat.j.size
+    values, rhs_couette, rhs_sx, rhs_sy = _stencil_terms(faces, problem)
+    matrix = sp.csc_matrix((values[pat.data_index], pat.indices, pat.indptr), shape=(n_free, n_free))
     # Couplings to prescribed nodes move to the right-hand side: b -= a_ij p_j.
+    couplings = values[n_free:]
     out = ~pat.in_matrix
     rhs_fixed = -np.bincount(
         pat.rows4[out], weights=couplings[out] * pat.fixed_pressure.ravel()[pat.neighbours[out]], minlength=n_free
     )
-
-    def face_difference(face_values: np.ndarray) -> np.ndarray:
-        return (face_values[j_r, i_r] - face_values[west, i_r]) / grid.dtheta
-
-    rhs_couette = face_difference(c0)
-    # Squeeze (docs/conventions.md): C0 += r_i (ẋ sin θ − ẏ cos θ) at the θ-faces.
-    st = np.sin(grid.theta_half)[:, None]
-    ct = np.cos(grid.theta_half)[:, None]
-    rhs_sx = face_difference(ri_t * st)
-    rhs_sy = face_difference(-ri_t * ct)
     free, fixed = pat.free, pat.fixed_pressure
 
     arrays = dict(
@@ -274,7 +300,7 @@ def assemble(problem: FilmProblem, state: RotorState, speed: float) -> FilmOpera
         film_thickness=h,
         stator_surface=r_o,
         rotor_surface=r_i,
-        theta_conductance=gt,
+        theta_conductance=faces.g_theta,
     )
     for a in arrays.values():
         a.setflags(write=False)

@@ -57,6 +57,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._checks import check_choice
+from . import kernels
 
 __all__ = [
     "FILM_MODELS",
@@ -85,6 +86,8 @@ _E_SERIES = 4.0 * _K / (4.0 * _K**2 - 1.0)
 # artanh(u) / u = sum_{k>=0} u^(2k) / (2k + 1): used on the series branch so that h = 0 gives finite
 # values (zero coefficients) instead of 0 / 0.
 _A_SERIES = 1.0 / (2.0 * np.arange(_N_TERMS + 1, dtype=float) + 1.0)
+#: The series and where they apply, as the compiled kernels take them (:mod:`hydrobearing.reynolds.kernels`).
+SERIES = (_D_SERIES, _E_SERIES, _A_SERIES, _SERIES_U_MAX, _N_TERMS)
 
 
 def _horner(coefficients: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -226,7 +229,18 @@ def _coefficients(r_o, r_i, viscosity, surface_speed, model, derivative):
     check_choice("model", model, FILM_MODELS)
     r_o, r_i = np.asarray(r_o, dtype=float), np.asarray(r_i, dtype=float)
     mu, speed = np.asarray(viscosity, dtype=float), np.asarray(surface_speed, dtype=float)
-    if not (r_o.shape == r_i.shape and mu.ndim == 0 and speed.ndim == 0):  # the solver's case needs no copies
+    solver_case = r_o.shape == r_i.shape and mu.ndim == 0 and speed.ndim == 0
+    if solver_case and model == "curved" and kernels.ENABLED:  # the same arithmetic, compiled (kernels.py)
+        terms = kernels.film_terms(
+            np.ascontiguousarray(r_o).ravel(),
+            np.ascontiguousarray(r_i).ravel(),
+            float(mu),
+            float(speed),
+            *SERIES,
+            derivative,
+        )
+        return tuple(row.reshape(r_o.shape) for row in terms)
+    if not solver_case:  # the solver's case needs no copies
         r_o, r_i, mu, speed = np.broadcast_arrays(r_o, r_i, mu, speed)
     if model == "classical":
         h = r_o - r_i

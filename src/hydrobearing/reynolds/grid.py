@@ -74,6 +74,11 @@ class Grid:
         return _ro((np.arange(self.n_z - 1) + 0.5) * self.dz)
 
     @cached_property
+    def theta_trig(self) -> np.ndarray:
+        """(cos θ, sin θ) at the nodes, (2, n_theta, 1): the weights of the force components."""
+        return _ro(np.stack([np.cos(self.theta), np.sin(self.theta)])[:, :, None])
+
+    @cached_property
     def z_weights(self) -> np.ndarray:
         """Trapezoid weights in z, (n_z,), m."""
         w = np.full(self.n_z, self.dz)
@@ -83,6 +88,11 @@ class Grid:
     def integrate(self, field: np.ndarray) -> np.ndarray:
         """∫∫ field dθ dz over the grid (periodic rectangle rule in θ, trapezoid in z); sums the last two axes."""
         return np.tensordot(np.asarray(field), self.z_weights, axes=([-1], [0])).sum(axis=-1) * self.dtheta
+
+
+def previous_plane(a: np.ndarray) -> np.ndarray:
+    """a at node j − 1 along θ (periodic; the second-to-last axis): np.roll(a, 1, axis=-2) without its overhead."""
+    return np.concatenate((a[..., -1:, :], a[..., :-1, :]), axis=-2)
 
 
 def _ro(a: np.ndarray) -> np.ndarray:

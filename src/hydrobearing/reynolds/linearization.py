@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry.rotor import rotor_surface_gradient
+from . import kernels
 from .assembly import FaceCoefficients, face_coefficient_derivatives, stencil_residual
 from .pressure import PressureSolution
 from .rupture import corrected_force_gradient, subcell_factor
@@ -44,17 +45,36 @@ class ForceSensitivity:
     factorizations: int = 0
 
 
-def _force_of_free(gradient: np.ndarray, solution: PressureSolution, dp_free: np.ndarray) -> np.ndarray:
-    """Force (2,) of a perturbation given on the unknowns (n_free,)."""
-    op = solution.operator
-    full = np.zeros(op.free.shape)
-    full[op.free >= 0] = dp_free
+def _forces_of_free(gradient: np.ndarray, solution: PressureSolution, dp_free: np.ndarray) -> np.ndarray:
+    """Forces (2, k) of k perturbations given on the unknowns (n_free, k)."""
+    free = solution.operator.free
+    full = np.zeros((free.size, dp_free.shape[1]))
+    full[free >= 0] = dp_free
     return gradient.reshape(2, -1) @ full
 
 
 def _along(per_surface: FaceCoefficients, dt: np.ndarray, dz: np.ndarray) -> FaceCoefficients:
     """Coefficient derivative along a rotor-state direction whose ∂R_θ is dt at θ-faces, dz at z-faces."""
     return FaceCoefficients(per_surface.g_theta * dt, per_surface.g_z * dz, per_surface.c0 * dt, dt)
+
+
+def _position_residuals(solution: PressureSolution, per_surface: FaceCoefficients) -> list[np.ndarray]:
+    """[−∂r/∂x, −∂r/∂y] on the unknowns, the pressure held: the residual of the coefficient derivatives along
+    each direction (:func:`stencil_residual` is linear in the coefficients), both directions stacked at once."""
+    problem, pos = solution.problem, solution.state
+    bearing, grid = problem.bearing, problem.grid
+    t_grad = rotor_surface_gradient(
+        grid.theta_half[:, None], grid.z[None, :], pos, bearing.rotor_radius, bearing.length
+    )
+    z_grad = rotor_surface_gradient(
+        grid.theta[:, None], grid.z_half[None, :], pos, bearing.rotor_radius, bearing.length
+    )
+    unknown = solution.operator.free >= 0
+    dt, dz = np.empty((2, *grid.shape)), np.empty((2, *per_surface.g_z.shape))
+    dt[0], dt[1], dz[0], dz[1] = t_grad[0], t_grad[1], z_grad[0], z_grad[1]
+    derivative = _along(per_surface, dt, dz)
+    residuals = stencil_residual(derivative, solution.raw_pressure, grid, solution.velocity).reshape(2, -1)
+    return [-residuals[0, unknown], -residuals[1, unknown]]
 
 
 def force_sensitivity(solution: PressureSolution, velocity: bool = True, *, discrete: bool = False) -> ForceSensitivity:
@@ -70,21 +90,28 @@ def force_sensitivity(solution: PressureSolution, velocity: bool = True, *, disc
     per_surface = op.face_derivatives
     if per_surface is None:
         per_surface = face_coefficient_derivatives(problem, state, solution.speed)
-    t_grad = rotor_surface_gradient(
-        grid.theta_half[:, None], grid.z[None, :], pos, bearing.rotor_radius, bearing.length
-    )
-    z_grad = rotor_surface_gradient(
-        grid.theta[:, None], grid.z_half[None, :], pos, bearing.rotor_radius, bearing.length
-    )
     base = solution.raw_pressure
     gradient = solution.force_gradient()[1]
-    unknown = op.free >= 0
-    # Both directions at once: the coefficient derivatives stacked on a leading axis (x, y).
-    dt, dz = np.empty((2, *grid.shape)), np.empty((2, *per_surface.g_z.shape))
-    dt[0], dt[1], dz[0], dz[1] = t_grad[0], t_grad[1], z_grad[0], z_grad[1]
-    derivative = _along(per_surface, dt, dz)
-    residuals = stencil_residual(derivative, base, grid, solution.velocity).reshape(2, -1)
-    columns = [-residuals[0, unknown], -residuals[1, unknown]]
+    if kernels.ENABLED:  # the same arithmetic, compiled (kernels.py)
+        st, sz = problem.stator["theta_face"], problem.stator["z_face"]
+        pat = problem.pattern
+        residuals = kernels.position_residuals(
+            base,
+            per_surface.g_theta,
+            per_surface.g_z,
+            per_surface.c0,
+            (st.cos_theta, st.sin_theta, st.dz),
+            (sz.cos_theta, sz.sin_theta, sz.dz),
+            (pos.x, pos.y, pos.tilt_x, pos.tilt_y, *solution.velocity),
+            bearing.rotor_radius,
+            pat.j,
+            pat.i,
+            pat.west,
+            grid.dtheta,
+        )
+        columns = [residuals[:, 0], residuals[:, 1]]
+    else:
+        columns = _position_residuals(solution, per_surface)
     if velocity:
         columns += [op.rhs_squeeze_x, op.rhs_squeeze_y]
     rhs = np.column_stack(columns)
@@ -98,7 +125,7 @@ def force_sensitivity(solution: PressureSolution, velocity: bool = True, *, disc
         dp[active] = subcell_factor(solution, segments).solve(rhs[active])
         solves, factorizations = rhs.shape[1], 1
         gradient = corrected_force_gradient(gradient, grid, segments, bearing.rotor_radius)
-    df = np.column_stack([_force_of_free(gradient, solution, dp[:, k]) for k in range(len(columns))])
+    df = _forces_of_free(gradient, solution, dp)
     dfdq = df[:, :2]
     dfdv = df[:, 2:] if velocity else None
     return ForceSensitivity(dfdq, dfdv, solves, factorizations)

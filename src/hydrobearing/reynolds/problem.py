@@ -57,6 +57,7 @@ class StencilPattern:
     neighbours: np.ndarray  # (4 n_rows,) node index of E, W, N, S couplings
     in_matrix: np.ndarray  # (4 n_rows,) bool: coupling to an unknown
     order: np.ndarray  # permutation of the COO values into CSC data order
+    data_index: np.ndarray  # CSC data from [diagonal (n_rows), couplings (4 n_rows)]: the two steps above in one
     indices: np.ndarray
     indptr: np.ndarray
     rows4: np.ndarray  # (4 n_rows,) the row of each coupling
@@ -111,8 +112,23 @@ def stencil_pattern(grid: Grid, grooves: tuple, p_in: float, p_out: float) -> St
     order = np.lexsort((coo_rows, coo_cols))  # CSC: by column, then row
     indices = coo_rows[order]
     indptr = np.searchsorted(coo_cols[order], np.arange(n_free + 1))
+    data_index = np.concatenate([row, n_free + np.flatnonzero(in_matrix)])[order]
     pattern = StencilPattern(
-        free, fixed, j_r, i_r, west, nbrs, in_matrix, order, indices, indptr, rows4, theta_scale, z_scale, theta_edge
+        free,
+        fixed,
+        j_r,
+        i_r,
+        west,
+        nbrs,
+        in_matrix,
+        order,
+        data_index,
+        indices,
+        indptr,
+        rows4,
+        theta_scale,
+        z_scale,
+        theta_edge,
     )
     for name in pattern.__dataclass_fields__:
         if getattr(pattern, name) is not None:

@@ -21,7 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .grid import Grid
+from . import kernels
+from .grid import Grid, previous_plane
 
 
 def _segments(q: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -30,6 +31,8 @@ def _segments(q: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.
     q : (n_theta, n_z); c : weights (k, n_theta, n_z) — several weights share the segment geometry.
     Returns arrays (k, n_theta, n_z): value, ∂/∂q_j, ∂/∂q_{j+1}.
     """
+    if kernels.ENABLED:  # the same arithmetic, compiled (kernels.py)
+        return kernels.segment_integrals(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(c, dtype=float))
     c0 = np.broadcast_to(c, (c.shape[0], *q.shape))
     return _piece(q, np.roll(q, -1, axis=0), c0, np.roll(c0, -1, axis=1))
 
@@ -83,14 +86,9 @@ def _cut_segments(q, c, theta_edge, held, val, d0, d1) -> None:
     d1[:, j, i] = (1 - t) * b2 + np.where(groove_at_end, through_edge, 0.0)
 
 
-def _weights(grid: Grid) -> np.ndarray:
-    """(cos θ, sin θ) on the grid, (2, n_theta, 1)."""
-    return np.stack([np.cos(grid.theta), np.sin(grid.theta)])[:, :, None]
-
-
 def _integrals(q, grid, theta_edge, held):
     q = np.asarray(q, float)
-    c = _weights(grid)
+    c = grid.theta_trig
     val, d0, d1 = _segments(q, c)
     if theta_edge is not None:
         _cut_segments(q, np.broadcast_to(c, (c.shape[0], *q.shape)), theta_edge, held, val, d0, d1)
@@ -125,7 +123,7 @@ def load_force_and_gradient(
     partials come with the values, so the pair costs what either costs)."""
     val, d0, d1 = _integrals(q, grid, theta_edge, held)
     force = -rotor_radius * (val.sum(axis=1) @ grid.z_weights) * grid.dtheta
-    return force, -rotor_radius * (d0 + np.roll(d1, 1, axis=-2)) * grid.z_weights * grid.dtheta
+    return force, -rotor_radius * (d0 + previous_plane(d1)) * grid.z_weights * grid.dtheta
 
 
 def load_force_gradient(
@@ -138,4 +136,4 @@ def load_force_gradient(
     """∂(fx, fy)/∂q, shape (2, n_theta, n_z), N/Pa (arguments as :func:`load_force`)."""
     _, d0, d1 = _integrals(q, grid, theta_edge, held)
     # Node j receives d0 of segment j and d1 of segment j−1.
-    return -rotor_radius * (d0 + np.roll(d1, 1, axis=-2)) * grid.z_weights * grid.dtheta
+    return -rotor_radius * (d0 + previous_plane(d1)) * grid.z_weights * grid.dtheta
