@@ -68,8 +68,8 @@ def _series_terms(u2_max, max_terms):
 
 
 @_compiled
-def _film_point(ro, ri, mu, speed, d_series, e_series, a_series, series_u_max, terms, out, k):
-    """The six film terms (film.reynolds_coefficients_and_derivative) at one point into column k of ``out``."""
+def _film_point(ro, ri, mu, speed, d_series, e_series, a_series, series_u_max, terms):
+    """(C0, C1, C2, ∂C0/∂r_i, ∂C1/∂r_i, ∂C2/∂r_i) at one point (film.reynolds_coefficients_and_derivative)."""
     h = ro - ri
     u = h / (ro + ri)
     u2 = u * u
@@ -94,18 +94,26 @@ def _film_point(ro, ri, mu, speed, d_series, e_series, a_series, series_u_max, t
     f, g = u * f_u, u * g_u
     ri2 = ri * ri
     q = u * (a + 0.5 * u * e)
-    out[0, k] = -speed * ri * q
-    out[1, k] = ri2 / (4.0 * mu) * f
-    out[2, k] = -(ri2 * ri2) / (16.0 * mu) * g
-    if out.shape[0] > 3:
-        v = 1.0 - u2
-        du = -2.0 * ro / (ro + ri) ** 2
-        fp = f_u * (-2.0 * a / d + (2.0 - 2.0 * u2 * a) / (2.0 + u2 * d) - 1.0) + 2.0 * f / w
-        gp = g_u * (1.0 + (2.0 * a + 2.0 / v) / e - 1.0 / (v * a)) + 4.0 * g / w
-        qp = 1.0 / w + u * (a - 0.5 * e)
-        out[3, k] = -speed * (q + ri * qp * du)
-        out[4, k] = ri / (2.0 * mu) * f + ri2 / (4.0 * mu) * fp * du
-        out[5, k] = -(ri2 * ri) / (4.0 * mu) * g - (ri2 * ri2) / (16.0 * mu) * gp * du
+    v = 1.0 - u2
+    du = -2.0 * ro / (ro + ri) ** 2
+    fp = f_u * (-2.0 * a / d + (2.0 - 2.0 * u2 * a) / (2.0 + u2 * d) - 1.0) + 2.0 * f / w
+    gp = g_u * (1.0 + (2.0 * a + 2.0 / v) / e - 1.0 / (v * a)) + 4.0 * g / w
+    qp = 1.0 / w + u * (a - 0.5 * e)
+    return (
+        -speed * ri * q,
+        ri2 / (4.0 * mu) * f,
+        -(ri2 * ri2) / (16.0 * mu) * g,
+        -speed * (q + ri * qp * du),
+        ri / (2.0 * mu) * f + ri2 / (4.0 * mu) * fp * du,
+        -(ri2 * ri) / (4.0 * mu) * g - (ri2 * ri2) / (16.0 * mu) * gp * du,
+    )
+
+
+@_compiled
+def _u2_max(u2_max, ro, ri, series_u_max):
+    """The running largest u² = (h / (r_o + r_i))² among the points on the series branch."""
+    u = (ro - ri) / (ro + ri)
+    return u * u if abs(u) < series_u_max and u * u > u2_max else u2_max
 
 
 @_compiled
@@ -120,13 +128,14 @@ def film_terms(r_o, r_i, mu, speed, d_series, e_series, a_series, series_u_max, 
     n = r_o.size
     u2_max = 0.0
     for k in range(n):
-        u = (r_o[k] - r_i[k]) / (r_o[k] + r_i[k])
-        if abs(u) < series_u_max and u * u > u2_max:
-            u2_max = u * u
+        u2_max = _u2_max(u2_max, r_o[k], r_i[k], series_u_max)
     terms = _series_terms(u2_max, max_terms)
-    out = np.empty((6 if derivative else 3, n))
+    rows = 6 if derivative else 3
+    out = np.empty((rows, n))
     for k in range(n):
-        _film_point(r_o[k], r_i[k], mu, speed, d_series, e_series, a_series, series_u_max, terms, out, k)
+        values = _film_point(r_o[k], r_i[k], mu, speed, d_series, e_series, a_series, series_u_max, terms)
+        for row in range(rows):
+            out[row, k] = values[row]
     return out
 
 
@@ -141,6 +150,23 @@ def _rotor_surface(cos_t, sin_t, dz, x, y, tilt_x, tilt_y, radius):
 
 
 @_compiled
+def _surfaces(stator, position, radius):
+    """The rotor surface R_θ on one face set (stator: (R_o, cos θ (n, 1), sin θ, z − L/2 (1, m))), whether every
+    film thickness there is positive and finite, and the largest u² on the series branch."""
+    r_o, cos_t, sin_t, dz = stator
+    x, y, tilt_x, tilt_y = position
+    n, m = r_o.shape
+    r_i = np.empty((n, m))
+    ok = True
+    for j in range(n):
+        for i in range(m):
+            r_i[j, i] = _rotor_surface(cos_t[j, 0], sin_t[j, 0], dz[0, i], x, y, tilt_x, tilt_y, radius)
+            h = r_o[j, i] - r_i[j, i]
+            ok = ok and h > 0.0 and h < np.inf
+    return r_i, ok
+
+
+@_compiled
 def face_terms(theta_face, z_face, position, radius, mu, speed, theta_factor, z_factor, series):
     """The face coefficients and their derivatives per unit R_θ
     (:func:`hydrobearing.reynolds.assembly._face_terms` with ``derivative``) in one pass, or ok = False where a
@@ -151,55 +177,37 @@ def face_terms(theta_face, z_face, position, radius, mu, speed, theta_factor, z_
     (d_series, e_series, a_series, series_u_max, max_terms) of :func:`film_terms`. Returns (ok, g_theta, g_z, c0,
     R_θ at the θ-faces, and the same three per unit R_θ).
     """
-    x, y, tilt_x, tilt_y = position
-    t_ro, t_cos, t_sin, t_dz = theta_face
-    z_ro, z_cos, z_sin, z_dz = z_face
     d_series, e_series, a_series, series_u_max, max_terms = series
+    t_ro, z_ro = theta_face[0], z_face[0]
+    t_ri, t_ok = _surfaces(theta_face, position, radius)
+    z_ri, z_ok = _surfaces(z_face, position, radius)
     n_t, n_z = t_ro.shape
     m_z = z_ro.shape[1]
-    n = n_t * n_z + n_t * m_z
-    r_o = np.empty(n)
-    r_i = np.empty(n)
-    ok = True
+    g_theta = np.empty((n_t, n_z))
+    c0 = np.empty((n_t, n_z))
+    slope_theta = np.empty((n_t, n_z))
+    slope_c0 = np.empty((n_t, n_z))
+    g_z = np.empty((n_t, m_z))
+    slope_z = np.empty((n_t, m_z))
+    if not (t_ok and z_ok):
+        return False, g_theta, g_z, c0, t_ri, slope_theta, slope_z, slope_c0
+    # One term count for both sets, as the numpy path's single call over both.
     u2_max = 0.0
-    for k in range(n):
-        if k < n_t * n_z:
-            j, i = k // n_z, k % n_z
-            ro = t_ro[j, i]
-            ri = _rotor_surface(t_cos[j, 0], t_sin[j, 0], t_dz[0, i], x, y, tilt_x, tilt_y, radius)
-        else:
-            j, i = (k - n_t * n_z) // m_z, (k - n_t * n_z) % m_z
-            ro = z_ro[j, i]
-            ri = _rotor_surface(z_cos[j, 0], z_sin[j, 0], z_dz[0, i], x, y, tilt_x, tilt_y, radius)
-        h = ro - ri
-        if not (h > 0.0 and h < np.inf):
-            ok = False
-        u = h / (ro + ri)
-        if abs(u) < series_u_max and u * u > u2_max:
-            u2_max = u * u
-        r_o[k], r_i[k] = ro, ri
+    for j in range(n_t):
+        for i in range(n_z):
+            u2_max = _u2_max(u2_max, t_ro[j, i], t_ri[j, i], series_u_max)
+        for i in range(m_z):
+            u2_max = _u2_max(u2_max, z_ro[j, i], z_ri[j, i], series_u_max)
     terms = _series_terms(u2_max, max_terms)
-    out = np.empty((6, n))
-    if ok:
-        for k in range(n):
-            _film_point(r_o[k], r_i[k], mu, speed, d_series, e_series, a_series, series_u_max, terms, out, k)
-    c0, c1, c2, dc0, dc1, dc2 = out[0], out[1], out[2], out[3], out[4], out[5]
-    nt = n_t * n_z
-    shape_t, shape_z = (n_t, n_z), (n_t, m_z)
-    g_theta = c1[:nt].reshape(shape_t) * theta_factor
-    g_z = c2[nt:].reshape(shape_z) * z_factor
-    slope_theta = dc1[:nt].reshape(shape_t) * theta_factor
-    slope_z = dc2[nt:].reshape(shape_z) * z_factor
-    return (
-        ok,
-        g_theta,
-        g_z,
-        c0[:nt].reshape(shape_t).copy(),
-        r_i[:nt].reshape(shape_t),
-        slope_theta,
-        slope_z,
-        dc0[:nt].reshape(shape_t).copy(),
-    )
+    for j in range(n_t):
+        for i in range(n_z):
+            v = _film_point(t_ro[j, i], t_ri[j, i], mu, speed, d_series, e_series, a_series, series_u_max, terms)
+            c0[j, i], g_theta[j, i] = v[0], v[1] * theta_factor[j, i]
+            slope_c0[j, i], slope_theta[j, i] = v[3], v[4] * theta_factor[j, i]
+        for i in range(m_z):
+            v = _film_point(z_ro[j, i], z_ri[j, i], mu, speed, d_series, e_series, a_series, series_u_max, terms)
+            g_z[j, i], slope_z[j, i] = v[2] * z_factor[j, i], v[5] * z_factor[j, i]
+    return True, g_theta, g_z, c0, t_ri, slope_theta, slope_z, slope_c0
 
 
 @_compiled
