@@ -110,8 +110,9 @@ def stencil_pattern(grid: Grid, grooves: tuple, p_in: float, p_out: float) -> St
     coo_rows = np.concatenate([row, rows4[in_matrix]])
     coo_cols = np.concatenate([row, col[in_matrix]])
     order = np.lexsort((coo_rows, coo_cols))  # CSC: by column, then row
-    indices = coo_rows[order]
-    indptr = np.searchsorted(coo_cols[order], np.arange(n_free + 1))
+    # 32-bit, the index type scipy gives a matrix of this size: it would convert 64-bit ones at every assembly.
+    indices = coo_rows[order].astype(np.int32)
+    indptr = np.searchsorted(coo_cols[order], np.arange(n_free + 1)).astype(np.int32)
     data_index = np.concatenate([row, n_free + np.flatnonzero(in_matrix)])[order]
     pattern = StencilPattern(
         free,
