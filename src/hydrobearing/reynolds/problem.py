@@ -15,6 +15,7 @@ spacing). Nothing is solved here. Frames and formulas: ``docs/conventions.md``.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -77,8 +78,12 @@ def _edge_scale(t: np.ndarray, groove_at_start: np.ndarray) -> np.ndarray:
     return np.where(np.isnan(t), 1.0, 1.0 / np.where(np.isnan(t), 1.0, s))
 
 
+@functools.lru_cache(maxsize=32)
 def stencil_pattern(grid: Grid, grooves: tuple, p_in: float, p_out: float) -> StencilPattern:
-    """The :class:`StencilPattern` for a grid, its grooves (Pa) and end pressures p_in, p_out (Pa)."""
+    """The :class:`StencilPattern` for a grid, its grooves (Pa) and end pressures p_in, p_out (Pa).
+
+    Kept for the last few (its arrays are read-only): the samples of a dataset or a sweep vary the bore, the load
+    and the speed but share the grid, so building it once saves ~1 ms a sample (measured at 64 × 16)."""
     n_t, n_z = grid.shape
     fixed = np.zeros((n_t, n_z))
     fixed[:, 0] = p_in
