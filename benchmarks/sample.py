@@ -205,4 +205,5 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    with kernels.batch():  # the cost of a sample in batch work, as in a dataset's workers
+        main()

@@ -25,12 +25,13 @@ Measures
 --------
 A *sample* is what a dataset row costs: a cold-start equilibrium for the load, then K and C. Time per sample is
 the best of ``REPEATS`` wall-clock runs (``time.perf_counter``); ROSS's first call compiles its numba kernels,
-which is timed once and reported apart. Errors are against each engine's own finest mesh: matrix-wise (each K
-term against the largest |K| entry, each C term against the largest |C|), ε relative, φ in degrees; the two
-finest answers are also compared with each other, which checks that both solve the same bearing. The speed
-ratio divides ROSS's time at its default mesh (40 × 20 per pad) by hydrobearing's at the coarsest of its grids
-from which on every listed grid is within 1 % matrix-wise — provided ROSS's default mesh is itself within 1 %;
-a second line does the same at the accuracy ROSS's default mesh actually reaches. Every grid between the
+which is timed once and reported apart; hydrobearing's compiled kernels (numba, where installed) are on, as in a
+dataset's workers, and their loading is not counted either. Errors are against each engine's own finest mesh:
+matrix-wise (each K term against the largest |K| entry, each C term against the largest |C|), ε relative, φ in
+degrees; the two finest answers are also compared with each other, which checks that both solve the same bearing.
+The speed ratio divides ROSS's time at its default mesh (40 × 20 per pad) by hydrobearing's at the coarsest of its
+grids from which on every listed grid is within 1 % matrix-wise — provided ROSS's default mesh is itself within 1
+%; a second line does the same at the accuracy ROSS's default mesh actually reaches. Every grid between the
 coarsest and the finest is listed, so that a grid that happens to land close is not picked alone.
 """
 
@@ -350,9 +351,19 @@ def main() -> None:
     parser.add_argument("--no-ross", action="store_true", help="hydrobearing rows only")
     args = parser.parse_args()
 
+    from hydrobearing.reynolds import kernels
+
+    # A sample as in a dataset: batch work, with hydrobearing's compiled kernels where numba is installed (their
+    # loading, like ROSS's numba compile, happens once per process and is not counted).
+    print(machine_line())
+    with kernels.batch() as on:
+        _compare(args, "on" if on else "off (numba not installed)")
+
+
+def _compare(args: argparse.Namespace, state: str) -> None:
     from hydrobearing.reynolds.options import ModelOptions
 
-    print(machine_line())
+    print(f"hydrobearing's compiled kernels: {state}")
     hb_grids, hb_ref = (QUICK_HB_GRIDS, QUICK_HB_REFERENCE) if args.quick else (HB_GRIDS, HB_REFERENCE)
     ross_meshes, ross_ref = (QUICK_ROSS_MESHES, QUICK_ROSS_REFERENCE) if args.quick else (ROSS_MESHES, ROSS_REFERENCE)
     exe, note = (None, "ROSS skipped (--no-ross)") if args.no_ross else ross_python()

@@ -26,6 +26,7 @@ from hydrobearing.datasets.evaluate import OUTPUT_COLUMNS, case_for_sample, flat
 from hydrobearing.datasets.runner import generate
 from hydrobearing.datasets.spec import load_spec
 from hydrobearing.errors import InvalidParameterError
+from hydrobearing.reynolds import kernels
 
 ROOT = Path(__file__).resolve().parents[1]
 SMOKE = ROOT / "datasets" / "smoke.toml"
@@ -87,7 +88,8 @@ def test_smoke_rows_match_a_direct_solve(smoke_dir):
     base = spec.base
     for k in (0, len(df) - 1):
         inputs = {name: design.loc[k, name] for name in spec.input_names}
-        direct = flatten_result(run_case(case_for_sample(base, inputs)))
+        with kernels.batch():  # the same arithmetic as the dataset's workers, to the last bit
+            direct = flatten_result(run_case(case_for_sample(base, inputs)))
         for name in OUTPUT_COLUMNS:
             np.testing.assert_allclose(float(df.loc[k, name]), float(direct[name]), rtol=SOLVER_RTOL, err_msg=name)
 
@@ -119,7 +121,8 @@ def test_smoke_pressure_fields_match_a_direct_solve(smoke_dir):
     spec = load_spec(SMOKE)
     design = design_inputs(spec)
     k = 3
-    solved = solve_case(case_for_sample(spec.base, {n: design.loc[k, n] for n in spec.input_names}))
+    with kernels.batch():  # the same arithmetic as the dataset's workers
+        solved = solve_case(case_for_sample(spec.base, {n: design.loc[k, n] for n in spec.input_names}))
     pressure, theta, z = load_pressure(smoke_dir, k)
     np.testing.assert_allclose(pressure, solved.pressure, rtol=SOLVER_RTOL, atol=0.0)
     np.testing.assert_array_equal(theta, solved.theta)

@@ -16,7 +16,13 @@ import pytest
 
 from hydrobearing.reynolds import film, kernels, quadrature
 
-pytestmark = pytest.mark.skipif(not kernels.ENABLED, reason="numba not installed or HYDROBEARING_JIT=0")
+pytestmark = pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not installed or HYDROBEARING_JIT=0")
+
+
+@pytest.fixture(autouse=True)
+def compiled(monkeypatch):
+    """The compiled kernels on, for this test only (a single solve does not turn them on by itself)."""
+    monkeypatch.setattr(kernels, "ENABLED", True)
 
 
 @pytest.fixture
@@ -162,13 +168,40 @@ def test_sample_equal_with_and_without_kernels(numpy_path):
     assert np.abs(coefficients - coefficients_ref).max() < 1e-11 * scale
 
 
-def test_environment_variable_turns_kernels_off():
-    env = {**os.environ, kernels.JIT_VARIABLE: "0"}
-    out = subprocess.run(
-        [sys.executable, "-c", "from hydrobearing.reynolds import kernels; print(kernels.ENABLED)"],
-        env=env,
-        capture_output=True,
-        text=True,
-        check=True,
+@pytest.mark.parametrize(
+    ("setting", "expected"), [("0", "False False False"), ("", "False True False"), ("1", "True True True")]
+)
+def test_environment_variable(setting, expected):
+    """Unset, a process uses the kernels only inside batch work; 1: always; 0: never, not even there."""
+    env = {**os.environ, kernels.JIT_VARIABLE: setting}
+    code = (
+        "from hydrobearing.reynolds import kernels\n"
+        "before = kernels.ENABLED\n"
+        "with kernels.batch() as inside: pass\n"
+        "print(before, inside, kernels.ENABLED)"
     )
-    assert out.stdout.strip() == "False"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == expected
+
+
+def test_a_dataset_chunk_uses_the_kernels(monkeypatch):
+    """A chunk of samples is batch work: it runs with the kernels on and leaves the process as it was."""
+    from hydrobearing.datasets import evaluate
+
+    monkeypatch.setattr(kernels, "ENABLED", False)
+    seen = []
+
+    def evaluator(case, keep_pressure):
+        seen.append(kernels.ENABLED)
+        return evaluate.solve_sample(case, keep_pressure)
+
+    base = {
+        "bearing": {"geometry": "elliptical", "stator_radius": 0.015, "clearance": 90e-6, "length": 0.02},
+        "fluid": {"viscosity": 0.05449},
+        "operation": {"speed": 261.8, "load": 100.0},
+        "grid": {"n_theta": 32, "n_z": 8},
+    }
+    result = evaluate.evaluate_chunk(evaluator, base, 0, [0], {"preload": [0.3]}, False)
+    assert result.rows[0]["status"] == "ok"
+    assert seen == [True]
+    assert not kernels.ENABLED

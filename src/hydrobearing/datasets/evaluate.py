@@ -25,6 +25,7 @@ import numpy as np
 from ..errors import HydrobearingError, InvalidParameterError
 from ..fileio.json import infinite_keys
 from ..names import COUNTS, DATASET_OUTPUTS, GROUPS, INPUTS, unit
+from ..reynolds import kernels
 
 Evaluator = Callable[[dict, bool], tuple[dict, "dict[str, np.ndarray] | None"]]
 
@@ -276,6 +277,11 @@ def evaluate_chunk(
         Input name -> values, aligned with ``sample_ids``.
     keep_pressure : bool
     """
+    with kernels.batch():  # a chunk is many samples: loading the compiled kernels pays here
+        return _evaluate_chunk(evaluator, base, index, sample_ids, inputs, keep_pressure)
+
+
+def _evaluate_chunk(evaluator, base, index, sample_ids, inputs, keep_pressure) -> ChunkResult:
     start, cpu_start = time.perf_counter(), time.process_time()
     names = list(inputs)
     rows = []

@@ -1,4 +1,4 @@
-"""Compiled loops for the per-iteration array work of a pressure solve, used when numba is installed.
+"""Compiled loops for the per-iteration array work of a pressure solve, for batch work when numba is installed.
 
 Why hand-written loops: on the default grids (about 1,000–4,000 nodes) every numpy operation costs a few
 microseconds of call overhead and little arithmetic, and a Newton iteration of the equilibrium makes several
@@ -7,40 +7,60 @@ banded factorization and solves were 0.7 ms of a 3.5 ms iteration; the film func
 operations over 1,984 faces) were 0.4 ms, the force quadrature 0.5 ms. A loop compiled by numba does the same
 arithmetic in one pass. Each kernel here computes exactly what the numpy function it stands in for computes
 (tested equal to rounding in ``tests/test_kernels.py``); those functions document the formulas and remain the
-path without numba (``pip install hydrobearing[fast]`` adds it) or with ``HYDROBEARING_JIT=0``.
+path without numba (``pip install hydrobearing[fast]`` adds it).
 
-The compiled code is cached on disk (numba's ``cache=True``): the first use in a fresh installation compiles for
-a few seconds, later processes load it.
+When they are used: loading numba and the cached kernels costs a process about 1 s (compiling them the first
+time after installing, about 8 s; numba caches them on disk), and a sample saves about 6 ms. So batch work turns
+them on (:func:`batch`: a dataset's or a solver Monte Carlo's chunks, the benchmarks), and a single
+solve from the command line stays on numpy. ``HYDROBEARING_JIT=1`` turns them on everywhere, ``0`` nowhere.
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import importlib.util
 import os
+from collections.abc import Iterator
 
 import numpy as np
 
-#: The environment variable that turns the compiled kernels off (value ``0``).
+#: The environment variable: ``1`` uses the compiled kernels everywhere, ``0`` nowhere; unset, batch work only.
 JIT_VARIABLE = "HYDROBEARING_JIT"
 #: numba's options: cached on disk; a division by zero gives inf / nan as in numpy instead of raising.
 JIT_OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True}
 
-#: True when the kernels are used (numba installed and not turned off): callers take the numpy path otherwise.
-ENABLED = os.environ.get(JIT_VARIABLE, "1").strip() != "0" and importlib.util.find_spec("numba") is not None
+_SETTING = os.environ.get(JIT_VARIABLE, "").strip()
+#: Whether the kernels can be used here (numba installed, not turned off).
+AVAILABLE = _SETTING != "0" and importlib.util.find_spec("numba") is not None
+#: Whether this process uses them now: callers take the numpy path otherwise.
+ENABLED = AVAILABLE and _SETTING == "1"
 _SOURCES: dict = {}
+
+
+@contextlib.contextmanager
+def batch() -> Iterator[bool]:
+    """Use the compiled kernels inside this block where they are :data:`AVAILABLE` (work of many samples, which
+    repays loading them), as before it afterwards; yields whether they are on."""
+    global ENABLED
+    before = ENABLED
+    ENABLED = AVAILABLE
+    try:
+        yield ENABLED
+    finally:
+        ENABLED = before
 
 
 def _compile_all() -> None:
     """Replace every kernel of this module by its numba dispatcher, all at once (a kernel that calls another
-    finds it compiled). Done on the first call of any kernel, so that importing the solver does not import numba
-    (0.3–0.5 s) where no solve follows. Without a working numba the plain functions stay (correct, slow) and
-    ENABLED turns off, so the callers take the numpy path from then on."""
-    global ENABLED
+    finds it compiled). Done on the first call of any kernel, so that importing the solver does not import numba.
+    Without a working numba the plain functions stay (correct, slow) and the kernels turn off, so the callers
+    take the numpy path from then on."""
+    global AVAILABLE, ENABLED
     try:
         import numba
     except ImportError:
-        ENABLED = False
+        AVAILABLE = ENABLED = False
         globals().update(_SOURCES)
         return
     jit = numba.njit(**JIT_OPTIONS)
