@@ -37,9 +37,9 @@ class StencilPattern:
     """Everything of the operator that depends only on the grid and on which nodes are prescribed.
 
     Index arrays over the unknown rows (C order of the (n_theta, n_z) grid): their node (j, i), their four
-    neighbours, which neighbour couplings stay in the matrix, and the CSC structure with the permutation that
-    puts the COO values (diagonal, then the kept couplings) into CSC order — so assembling a new position only
-    computes values and scatters them, with no sorting.
+    neighbours, which neighbour couplings stay in the matrix, and the CSC structure with the index that takes
+    the values (the diagonal, then every coupling) into CSC data order, skipping the couplings to prescribed
+    nodes — so assembling a new position only computes values and gathers them, with no sorting.
 
     Groove edges (ghost-point Dirichlet condition, Gibou, Fedkiw, Cheng & Kang, J. Comput. Phys. 176, 2002):
     a free node whose neighbour lies in a groove couples to the groove pressure at the edge's true position,
@@ -57,8 +57,7 @@ class StencilPattern:
     west: np.ndarray  # (j − 1) mod n_theta of each row
     neighbours: np.ndarray  # (4 n_rows,) node index of E, W, N, S couplings
     in_matrix: np.ndarray  # (4 n_rows,) bool: coupling to an unknown
-    order: np.ndarray  # permutation of the COO values into CSC data order
-    data_index: np.ndarray  # CSC data from [diagonal (n_rows), couplings (4 n_rows)]: the two steps above in one
+    data_index: np.ndarray  # CSC data order of the values [diagonal (n_rows), couplings (4 n_rows)]
     indices: np.ndarray
     indptr: np.ndarray
     rows4: np.ndarray  # (4 n_rows,) the row of each coupling
@@ -127,7 +126,6 @@ def stencil_pattern(grid: Grid, grooves: tuple, p_in: float, p_out: float) -> St
         west,
         nbrs,
         in_matrix,
-        order,
         data_index,
         indices,
         indptr,
