@@ -130,9 +130,10 @@ def test_assembled_operator_equal_numpy(numpy_path, bore):
         np.testing.assert_allclose(a, b, rtol=1e-13, atol=1e-13 * np.abs(b).max(), err_msg=part)
 
 
-@pytest.mark.parametrize("tilted", [False, True])
-def test_force_sensitivity_equal_numpy(numpy_path, tilted):
-    """∂f/∂q and ∂f/∂q̇ of a solved field, with a tilted rotor (the centre varies along z)."""
+@pytest.mark.parametrize(("tilted", "moving"), [(False, False), (True, False), (False, True)])
+def test_force_sensitivity_equal_numpy(numpy_path, tilted, moving):
+    """∂f/∂q and ∂f/∂q̇ of a solved field, with a tilted rotor (the centre varies along z) and a moving one (the
+    squeeze term enters the residual derivatives)."""
     from hydrobearing.geometry.rotor import RotorState
     from hydrobearing.reynolds.linearization import force_sensitivity
     from hydrobearing.reynolds.pressure import solve_pressure
@@ -140,7 +141,8 @@ def test_force_sensitivity_equal_numpy(numpy_path, tilted):
 
     case = paper_case("elliptical", grid=(48, 12), preload=0.4, **ELLIPTICAL_OPERATION)
     tilt = (2e-4, -1e-4) if tilted else (0.0, 0.0)
-    solution = solve_pressure(case.problem, RotorState(12e-6, -30e-6, *tilt), case.speed)
+    velocity = (3e-4, -2e-4) if moving else (0.0, 0.0)
+    solution = solve_pressure(case.problem, RotorState(12e-6, -30e-6, *tilt, *velocity), case.speed)
     compiled = force_sensitivity(solution)
     reference = numpy_path(force_sensitivity, solution)
     for a, b in ((compiled.position, reference.position), (compiled.velocity, reference.velocity)):
