@@ -141,11 +141,17 @@ def _banded(matrix: sp.csc_matrix) -> BandedCholesky | None:
         return None
     band = np.zeros((b + 1, n))
     band[layout.offset, layout.column] = matrix.data[layout.lower]
+    return _band_cholesky(band, layout.order)
+
+
+def _band_cholesky(band: np.ndarray, order: np.ndarray) -> BandedCholesky | None:
+    """The :class:`BandedCholesky` of a lower band (LAPACK layout) of the system reordered by ``order``, or None
+    when it is not positive definite (the caller then leaves it to SuperLU)."""
     try:
         factor = la.cholesky_banded(band, lower=True, check_finite=False)
     except la.LinAlgError:
         return None
-    return BandedCholesky(factor, layout.order)
+    return BandedCholesky(factor, order)
 
 
 def _cut_order(base: np.ndarray, n: int) -> np.ndarray:
@@ -222,11 +228,7 @@ def subset_band_factor(matrix: sp.spmatrix, keep: np.ndarray, diagonal: np.ndarr
     band[offset, np.minimum(r, c)] = csr.data[ring.position[inside]]
     if diagonal is not None:
         band[0, rank[base]] += diagonal
-    try:
-        factor = la.cholesky_banded(band, lower=True, check_finite=False)
-    except la.LinAlgError:
-        return None
-    return BandedCholesky(factor, order)
+    return _band_cholesky(band, order)
 
 
 def factorize(matrix: sp.spmatrix):
