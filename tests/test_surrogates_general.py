@@ -246,15 +246,57 @@ def test_config_refuses_an_unknown_ensemble_key():
 def test_config_refuses_adaptive_rounds_without_the_ensemble():
     from hydrobearing.surrogates.config import config_from_dict
 
-    with pytest.raises(InvalidParameterError, match=r"\[adaptive\] rounds need surrogates = \['ensemble'\]"):
+    with pytest.raises(InvalidParameterError, match=r"\[adaptive\] rounds need 'ensemble' in surrogates"):
         config_from_dict({"data": {"dataset": "d"}, "surrogates": ["nn"], "adaptive": {"rounds": 1}})
 
 
-def test_config_refuses_the_ensemble_beside_other_kinds():
+def test_config_takes_the_ensemble_beside_other_kinds_with_its_own_network():
     from hydrobearing.surrogates.config import config_from_dict
 
-    with pytest.raises(InvalidParameterError, match="trains alone"):
-        config_from_dict({"data": {"dataset": "d"}, "surrogates": ["ensemble", "pce"]})
+    nn = {"hidden_layers": [16], "loss_weighting": "dimensional"}
+    config = config_from_dict({"data": {"dataset": "d"}, "surrogates": ["ensemble", "pce"], "nn": nn})
+    assert config.ensemble_network == {"hidden_layers": [16]}  # [nn], less the nn surrogate's loss weighting
+    network = {"hidden_layers": [8], "optimizer": "lbfgs"}
+    config = config_from_dict(
+        {"data": {"dataset": "d"}, "surrogates": ["nn", "ensemble"], "nn": nn, "ensemble": {"network": network}}
+    )
+    assert config.ensemble_network == network
+    with pytest.raises(InvalidParameterError, match=r"\[ensemble\.network\]"):
+        config_from_dict({"data": {"dataset": "d"}, "surrogates": ["ensemble"], "ensemble": {"network": {"width": 8}}})
+    with pytest.raises(InvalidParameterError, match=r"ensemble\.workers"):
+        config_from_dict({"data": {"dataset": "d"}, "surrogates": ["ensemble"], "ensemble": {"workers": 0}})
+
+
+def test_members_fitted_side_by_side_are_the_members_fitted_in_turn():
+    """[ensemble] workers: each member depends on its seed only, so two worker processes give the same model."""
+    from hydrobearing.surrogates.ensemble import EnsembleRegressor
+
+    rng = np.random.default_rng(0)
+    X = rng.uniform(-1, 1, (120, 3))
+    y = np.column_stack([np.sin(3 * X[:, 0]) + X[:, 1] ** 2, X[:, 2]])
+    params = {"hidden_layers": [8], "max_epochs": 4, "patience": 4, "optimizer": "lbfgs", "device": "cpu"}
+    alone = EnsembleRegressor(2, params, 0, workers=1).fit(X[:80], y[:80], X[80:], y[80:])
+    pooled = EnsembleRegressor(2, params, 0, workers=2).fit(X[:80], y[:80], X[80:], y[80:])
+    np.testing.assert_array_equal(alone.predict_members(X), pooled.predict_members(X))
+
+
+def test_domain_defaults_to_the_design_box_in_the_groups():
+    """A one-bearing dataset (speed, load, preload, wear) trains a domain that is its design box in the groups:
+    S from the box's slowest, most loaded corner to its fastest, least loaded one, d0/F from 0 to d0_max / F."""
+    import math
+
+    from hydrobearing.surrogates.general import _design_box_groups
+    from hydrobearing.surrogates.synthetic import CLEARANCE, LENGTH, RADIUS, VISCOSITY, synthetic_frame
+
+    metadata = synthetic_frame(8).attrs["metadata"]
+    bearing = metadata["spec"]["base"]["bearing"]
+    bearing["stator_radius"] = bearing.pop("radius")  # the case's name for the bore radius
+    box = _design_box_groups(metadata)
+    s = lambda speed, load: VISCOSITY * speed * LENGTH * RADIUS**3 / (math.pi * load * CLEARANCE**2)  # noqa: E731
+    assert box["sommerfeld"] == pytest.approx((s(50.0, 300.0), s(550.0, 10.0)), rel=1e-12)
+    assert box["wear_ratio"] == pytest.approx((0.0, 50e-6 / CLEARANCE), rel=1e-12)
+    assert box["preload"] == (0.0, 0.7)
+    assert box["length_to_diameter"] == pytest.approx((LENGTH / (2 * RADIUS),) * 2)
 
 
 def test_general_training_config_is_valid():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import copy
 import json
 import os
 import signal
@@ -226,3 +227,42 @@ def test_a_sqlite_store_keeps_its_artifacts_beside_the_database(tmp_path, monkey
     assert tracking.list_artifacts(run.info.run_id, "files", f"sqlite:///{store}") == ["files/note.txt"]
     assert list((tmp_path / "store" / "mlruns").rglob("note.txt"))
     assert not (elsewhere / "mlruns").exists()
+
+
+def test_the_ensemble_beside_the_network_is_tracked_registered_and_loaded_by_version(tmp_path, monkeypatch, frame):
+    """surrogates = ["nn", "ensemble"] (the main job's form): both are child runs and registered versions; the
+    ensemble's run carries the per-point goal and the band coverage, and its registered version loads back as
+    the same model, error bars included."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
+    config = config_from_dict(
+        {
+            "name": "mixed",
+            "surrogates": ["nn", "ensemble"],
+            "data": {"dataset": "synthetic", "outputs": [*OUTPUTS, "min_film"]},
+            "split": {"validation": 0.15, "test": 0.2, "seed": 0},
+            "nn": {"hidden_layers": [8], "max_epochs": 5, "patience": 5, "device": "cpu"},
+            "ensemble": {
+                "members": 2,
+                "network": {"hidden_layers": [8], "max_epochs": 3, "optimizer": "lbfgs", "device": "cpu"},
+            },
+            "tracking": {"experiment": "test-mixed", "registered_model": "mixed", "alias": "best"},
+        }
+    )
+    # The ensemble builds its dimensional queries from the base case: give it the bore radius by its case name.
+    mixed = frame.copy()
+    mixed.attrs = copy.deepcopy(frame.attrs)
+    bearing = mixed.attrs["metadata"]["spec"]["base"]["bearing"]
+    bearing["stator_radius"] = bearing.pop("radius")
+    result = train(config, frame=mixed, output_dir=tmp_path / "out")
+    assert set(result.runs) == {"nn", "ensemble"}
+    run = result.runs["ensemble"]
+    child = tracking.get_run(run.run_id)
+    assert child.data.metrics["test_coefficient_p95"] == pytest.approx(run.goal["coefficient_p95"])
+    assert child.data.metrics["test_coverage_kxx"] == pytest.approx(run.coverage["kxx"])
+    assert result.runs["nn"].goal is not None  # the network is judged per point too
+    registered = load(f"models:/mixed/{run.registered_version}")
+    local = load(run.model_dir)
+    query = frame[["speed", "load", "preload", "wear_depth"]].iloc[:5]
+    pd.testing.assert_frame_equal(registered.predict(query), local.predict(query))
+    assert "kxx_std" in registered.predict(query)

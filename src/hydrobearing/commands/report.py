@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from ..plots.units import display
+from ..surrogates.metrics import format_goal
 
 __all__ = ["probability_sentence", "surrogate_table", "uq_table", "write_main_report"]
 
@@ -128,9 +129,9 @@ def write_main_report(
     best = trained.best
     lines = ["# hydrobearing main job", ""]
     lines += [
-        "What this folder holds: a solver dataset of the bearing, two surrogates trained on it and tested on "
-        "held-out samples, and an uncertainty study run through the better surrogate. Units: µm, MN/m, "
-        "kN·s/m, °, as in the column headers; the files themselves are SI.",
+        f"What this folder holds: a solver dataset of the bearing, {len(trained.runs)} surrogates trained on it "
+        "and tested on held-out samples, and an uncertainty study run through the best surrogate. Units: µm, "
+        "MN/m, kN·s/m, °, as in the column headers; the files themselves are SI.",
         "",
         "## Dataset",
         "",
@@ -142,13 +143,22 @@ def write_main_report(
     lines += [
         "## Surrogates (test split)",
         "",
-        f"Best: **{best}** (the higher worst-output R²). Errors are on samples neither surrogate saw while training.",
+        f"Best: **{best}** (the highest worst-output R²). Errors are on samples no surrogate saw while training.",
         "",
     ]
     for kind, run in trained.runs.items():
         model = _rel(run.model_dir, out)
         lines += [f"### {kind}", ""]
         lines += surrogate_table(run.scores)
+        if run.goal is not None:
+            # R² hides per-point errors where the coefficients span decades: the goal is judged per point.
+            lines += ["", f"Per point on the test split: {format_goal(run.goal)}."]
+        if run.coverage is not None:
+            lines += [
+                "",
+                f"Share of test errors inside the predicted 95 % band: {run.coverage.min():.3f} "
+                f"({run.coverage.idxmin()}) to {run.coverage.max():.3f}.",
+            ]
         lines += ["", f"Model: [`{model}/`]({model}); fitted in {run.fit_seconds:.1f} s."]
         parity = Path(run.model_dir).parent / f"{kind}_parity.png"
         if parity.is_file():

@@ -23,9 +23,11 @@ Layout (every table optional except ``[data]``; see ``training/*.toml``)::
     [nn]                               # NeuralNetRegressor arguments, and loss_weighting
     [pce]                              # PolynomialChaosRegressor arguments
 
-    [ensemble]                         # surrogates = ["ensemble"]: the general surrogate (groups + deep ensemble)
-    members = 5                        # networks; [nn] gives their shared hyperparameters
+    [ensemble]                         # "ensemble" in surrogates: the general surrogate (groups + deep ensemble)
+    members = 5                        # networks; [nn] gives their shared hyperparameters, unless
+    network = {optimizer = "lbfgs", ...}   # ... this table does (needed beside an "nn" of its own)
     seed = 0
+    workers = 2                        # processes fitting members side by side (same model for any number)
     domain = {sommerfeld = [0.03, 3.0], ...}    # trained domain in the groups (default: the rows' span)
 
     [adaptive]                         # ensemble only: rounds of samples where the members disagree most
@@ -150,7 +152,7 @@ class AdaptiveConfig:
             )
 
 
-_ENSEMBLE_KEYS = {"members", "seed", "domain"}
+_ENSEMBLE_KEYS = {"members", "seed", "domain", "network", "workers"}
 #: Surrogate kinds a training config can list: the array surrogates, and the general ensemble.
 CONFIG_KINDS = (*KINDS, "ensemble")
 
@@ -192,16 +194,18 @@ class TrainingConfig:
             raise InvalidParameterError("surrogates must list at least one of 'nn', 'pce', 'ensemble'; got []")
         for kind in self.surrogates:
             check_choice("surrogates entry", kind, CONFIG_KINDS)
-        if "ensemble" in self.surrogates and len(self.surrogates) != 1:
-            raise InvalidParameterError(f"surrogates = ['ensemble'] trains alone; got {list(self.surrogates)}")
         check_keys("[ensemble]", self.ensemble, _ENSEMBLE_KEYS)
         if "members" in self.ensemble:
             check_int("ensemble.members", self.ensemble["members"], 2)
         if "seed" in self.ensemble:
             check_int("ensemble.seed", self.ensemble["seed"], 0)
+        if "workers" in self.ensemble:
+            check_int("ensemble.workers", self.ensemble["workers"], 1)
+        if "network" in self.ensemble and not isinstance(self.ensemble["network"], Mapping):
+            raise InvalidParameterError(f"ensemble.network must be a table; got {self.ensemble['network']!r}")
         if self.adaptive.rounds and "ensemble" not in self.surrogates:
             raise InvalidParameterError(
-                "[adaptive] rounds need surrogates = ['ensemble'] (its spread picks the samples)"
+                "[adaptive] rounds need 'ensemble' in surrogates (its spread picks the samples)"
             )
         if len(set(self.surrogates)) != len(self.surrogates):
             raise InvalidParameterError(f"surrogates must not repeat; got {list(self.surrogates)}")
@@ -223,6 +227,25 @@ class TrainingConfig:
                 cls(**params)._validate_params()
             except TypeError as exc:
                 raise InvalidParameterError(f"[{table}]: {exc}") from None
+        if "network" in self.ensemble:
+            network = dict(self.ensemble["network"])
+            check_keys(
+                "[ensemble.network]",
+                network,
+                set(inspect.signature(NeuralNetRegressor).parameters) - {"log_features", "seed"},
+            )
+            try:
+                NeuralNetRegressor(**network)._validate_params()
+            except TypeError as exc:
+                raise InvalidParameterError(f"[ensemble.network]: {exc}") from None
+
+    @property
+    def ensemble_network(self) -> dict[str, Any]:
+        """The ensemble members' NeuralNetRegressor arguments: ``[ensemble] network``, else ``[nn]`` (less its
+        ``loss_weighting``, which is the ``nn`` surrogate's)."""
+        if "network" in self.ensemble:
+            return dict(self.ensemble["network"])
+        return {k: v for k, v in self.nn.items() if k != "loss_weighting"}
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form (what is logged and stored next to the models)."""

@@ -38,31 +38,46 @@ class EnsembleRegressor:
         :class:`~.nn.NeuralNetRegressor` arguments shared by the members (``seed`` is set per member).
     seed : int
         Seed of the first member.
+    workers : int
+        Processes that fit members side by side (1: one after the other in this process). A member depends
+        only on its seed, so the ensemble is the same for any number of workers.
     """
 
-    def __init__(self, members: int = 5, params: Mapping[str, Any] | None = None, seed: int = 0) -> None:
+    def __init__(
+        self, members: int = 5, params: Mapping[str, Any] | None = None, seed: int = 0, workers: int = 1
+    ) -> None:
         self.members = members
         self.params = params
         self.seed = seed
+        self.workers = workers
 
     def _validate_params(self) -> None:
         check_int("members", self.members, 2)
         check_int("seed", self.seed, 0)
+        check_int("workers", self.workers, 1)
         from .nn import NeuralNetRegressor
 
         NeuralNetRegressor(**{**dict(self.params or {}), "seed": 0})._validate_params()
 
     def fit(self, X: np.ndarray, y: np.ndarray, X_val: np.ndarray, y_val: np.ndarray, progress=None):
         """Fit every member on (X, y), early-stopping each on (X_val, y_val); returns self."""
-        from .nn import NeuralNetRegressor
-
         self._validate_params()
-        fitted = []
-        for k in range(self.members):
-            member = NeuralNetRegressor(**{**dict(self.params or {}), "seed": int(self.seed) + k})
-            fitted.append(member.fit(X, y, X_val, y_val))
+        jobs = [
+            ({**dict(self.params or {}), "seed": int(self.seed) + k}, X, y, X_val, y_val) for k in range(self.members)
+        ]
+        if self.workers == 1:
+            fitted = []
+            for k, job in enumerate(jobs):
+                fitted.append(_fit_member(job))
+                if progress is not None:
+                    progress(k + 1, self.members, fitted[-1])
+        else:
+            from ..runtime.executor import map_chunks
+
+            fitted = map_chunks(_fit_member, [(job,) for job in jobs], min(self.workers, self.members))
             if progress is not None:
-                progress(k + 1, self.members, member)
+                for k, member in enumerate(fitted):
+                    progress(k + 1, self.members, member)
         self.members_ = fitted
         self.n_features_in_ = fitted[0].n_features_in_
         self.n_outputs_ = fitted[0].n_outputs_
@@ -74,6 +89,7 @@ class EnsembleRegressor:
         return np.stack([m.predict(X) for m in self.members_])
 
     def get_params(self) -> dict[str, Any]:
+        # workers is how the fit ran, not what the model is: it is not saved.
         return {"members": int(self.members), "params": dict(self.params or {}), "seed": int(self.seed)}
 
     def save(self, directory: str | os.PathLike) -> None:
@@ -103,6 +119,14 @@ class EnsembleRegressor:
         model.members_ = members
         model.n_features_in_, model.n_outputs_ = shapes.pop()
         return model
+
+
+def _fit_member(job: tuple) -> Any:
+    """One member's fit (a module-level function, so that a worker process can run it)."""
+    from .nn import NeuralNetRegressor
+
+    params, X, y, X_val, y_val = job
+    return NeuralNetRegressor(**params).fit(X, y, X_val, y_val)
 
 
 def mean_and_spread(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -82,25 +82,28 @@ def query_from_rows(frame: pd.DataFrame, base: Mapping[str, Any]) -> pd.DataFram
     return pd.DataFrame(rows, columns=list(groups.QUERY_COLUMNS), index=frame.index, dtype=float)
 
 
-# Dataset inputs that are one of the groups: dataset input name -> group name.
-_GROUP_INPUTS = {
-    "sommerfeld_number": "sommerfeld",
-    "length_to_diameter": "length_to_diameter",
-    "clearance_ratio": "clearance_ratio",
-    "preload": "preload",
-    "wear_ratio": "wear_ratio",
-    "wear_angle_deg": "wear_angle_deg",
-}
-
-
 def _design_box_groups(metadata: Mapping[str, Any] | None) -> dict[str, tuple[float, float]]:
-    inputs = ((metadata or {}).get("spec") or {}).get("inputs") or {}
-    box = {}
-    for name, value in inputs.items():
-        if name in _GROUP_INPUTS:
-            low, high = (value, value) if isinstance(value, (int, float)) else value
-            box[_GROUP_INPUTS[name]] = (float(low), float(high))
-    return box
+    """The bounding box, in the groups, of the dataset spec's design box: the groups of its corners.
+
+    Every group is monotonic in each input (S = μωLR³/(πWF²), L/D, F/R, m, d0/F, γ), so the corners hold each
+    group's extremes. Where the spec samples groups directly (the general dataset) this is that box; where it
+    samples one bearing's speed, load, preload and wear (the main job's), it is the box those reach.
+    """
+    import itertools
+
+    spec = (metadata or {}).get("spec") or {}
+    inputs, base = spec.get("inputs") or {}, spec.get("base")
+    ranges = {k: v for k, v in inputs.items() if isinstance(v, (list, tuple)) and len(v) == 2}
+    if not ranges or not isinstance(base, Mapping):
+        return {}
+    fixed = {k: float(v) for k, v in inputs.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
+    names = list(ranges)
+    corners = pd.DataFrame(
+        [dict(zip(names, corner, strict=True)) | fixed for corner in itertools.product(*ranges.values())],
+        dtype=float,
+    )
+    g = groups.groups(query_from_rows(corners, base))
+    return {n: (float(g[n].min()), float(g[n].max())) for n in groups.GROUPS if np.all(np.isfinite(g[n]))}
 
 
 def base_of(frame: pd.DataFrame) -> dict[str, Any]:
@@ -126,6 +129,8 @@ class GeneralSurrogate:
     domain : mapping, optional
         Trained domain, group → (low, high) in :data:`~.groups.GROUPS` (S, L/D, F/R, m, d0/F, γ deg); by
         default the training rows' span. Queries outside it are flagged or refused.
+    workers : int
+        Processes that fit the members side by side (the same model for any number).
     """
 
     def __init__(
@@ -134,11 +139,13 @@ class GeneralSurrogate:
         params: Mapping[str, Any] | None = None,
         seed: int = 0,
         domain: Mapping[str, tuple[float, float]] | None = None,
+        workers: int = 1,
     ) -> None:
         self.members = members
         self.params = params
         self.seed = seed
         self.domain = domain
+        self.workers = workers
 
     # ------------------------------------------------------------------ contract
     @property
@@ -208,7 +215,7 @@ class GeneralSurrogate:
         span = groups.groups(query)
         domain = {n: (float(span[n].min()), float(span[n].max())) for n in groups.GROUPS}
         # A sample design never reaches the corners of its box (preload 0, say): the span is widened to the
-        # dataset's design box for the groups the spec samples directly.
+        # dataset's design box, in the groups.
         for name, (low, high) in _design_box_groups(frame.attrs.get("metadata")).items():
             domain[name] = (min(domain[name][0], low), max(domain[name][1], high))
         if self.domain is not None:
@@ -221,7 +228,9 @@ class GeneralSurrogate:
                     )
             domain.update(asked)
         params = {k: v for k, v in dict(self.params or {}).items() if k not in ("seed", "log_features")}
-        ensemble = EnsembleRegressor(self.members, params, self.seed).fit(X, y, X_val, y_val, progress=progress)
+        ensemble = EnsembleRegressor(self.members, params, self.seed, self.workers).fit(
+            X, y, X_val, y_val, progress=progress
+        )
         self.ensemble_ = ensemble
         self.domain_ = domain
         self.defaults_ = {n: float(np.median(query[n])) for n in groups.QUERY_COLUMNS}

@@ -2,9 +2,9 @@
 
 MLflow logs the model "from code": :data:`MODEL_CODE` is a short script that MLflow runs when the model is
 loaded (``mlflow.pyfunc.load_model``, ``mlflow models serve``); it reads the surrogate directory shipped as
-the model artifact ``surrogate`` with :meth:`BearingSurrogate.load` (JSON + ``weights_only`` torch weights
-or ``.npz`` arrays). This module itself does not import MLflow (``hydrobearing.tracking`` does the
-logging); the script does, and it runs only inside MLflow.
+the model artifact ``surrogate`` with :func:`hydrobearing.surrogates.load` (a :class:`BearingSurrogate` or
+a general ensemble; JSON + ``weights_only`` torch weights or ``.npz`` arrays). This module itself does not
+import MLflow (``hydrobearing.tracking`` does the logging); the script does, and it runs only inside MLflow.
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from .base import BearingSurrogate
+from .general import GeneralSurrogate
 
 ARTIFACT_KEY = "surrogate"
 CODE_FILE = "hydrobearing_surrogate_model.py"
@@ -33,9 +34,9 @@ class HydrobearingSurrogate(PythonModel):
     """Loads the surrogate from the ``surrogate`` artifact directory; predicts dimensional outputs."""
 
     def load_context(self, context):
-        from hydrobearing.surrogates.base import BearingSurrogate
+        from hydrobearing.surrogates import load
 
-        self.surrogate = BearingSurrogate.load(context.artifacts["surrogate"])
+        self.surrogate = load(context.artifacts["surrogate"])
 
     def predict(self, context, model_input: pd.DataFrame, params=None) -> pd.DataFrame:
         from hydrobearing.surrogates.pyfunc import predict_frame
@@ -68,7 +69,7 @@ def requirements() -> list[str]:
     return pins
 
 
-def predict_frame(surrogate: BearingSurrogate, model_input: Any) -> pd.DataFrame:
+def predict_frame(surrogate: BearingSurrogate | GeneralSurrogate, model_input: Any) -> pd.DataFrame:
     """Pyfunc prediction: a DataFrame (or mapping, or array) of inputs → the surrogate's output frame."""
     if isinstance(model_input, pd.DataFrame):
         frame = model_input

@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import DatasetError, InvalidParameterError
+from ..names import DAMPING, STIFFNESS
 from . import metrics, plots
 from .base import BearingSurrogate, clearance_from_metadata
 from .config import TrainingConfig, split_indices
@@ -154,7 +155,7 @@ def _learning_curve(
     rows = []
     n_train = len(parts["train"])
     sizes = sorted({s for s in config.learning_curve.sizes if s < n_train})
-    for kind in config.surrogates:
+    for kind in (k for k in config.surrogates if k != "ensemble"):  # the ensemble has no learning curve
         overrides = {}
         if kind == "nn" and config.learning_curve.max_epochs is not None:
             overrides["max_epochs"] = config.learning_curve.max_epochs
@@ -266,7 +267,7 @@ def train(
             if config_path is not None:
                 tracking_module.log_artifacts(config_path, "config")
 
-        for kind in config.surrogates:
+        for kind in (k for k in config.surrogates if k != "ensemble"):
             model = _make_surrogate(config, kind, clearance)
             start = time.perf_counter()
             if progress is not None:
@@ -290,10 +291,15 @@ def train(
                 title=f"{config.name}: {kind} on the test split ({len(parts['test'])} rows)",
                 scores=scores,
             )
-            run = SurrogateRun(kind, model_dir, scores, fit_seconds)
+            run = SurrogateRun(kind, model_dir, scores, fit_seconds, goal=_goal(parts["test"], predicted))
             if tracking_module is not None:
                 run = _track_surrogate(tracking_module, config, model, run, parts, parity, out, scratch)
             runs[kind] = run
+        if "ensemble" in config.surrogates:
+            # Beside the array surrogates: the same split (config.split over the usable rows), its own fit.
+            runs["ensemble"] = _ensemble_run(
+                config, frame, out, len(parts["train"]), progress, tracking_module, scratch
+            )
 
         best = max(runs, key=lambda k: runs[k].score)
         curve = None
@@ -330,6 +336,76 @@ def train(
         alias=config.tracking.alias if (track and registered) else None,
         alias_version=alias_version,
     )
+
+
+def _goal(test: pd.DataFrame, predicted: pd.DataFrame) -> dict[str, Any] | None:
+    """The per-point accuracy on the test split, where the surrogate predicts every term it needs."""
+    needed = ("eccentricity_ratio", "attitude_angle_deg", *STIFFNESS, *DAMPING)
+    if not all(name in predicted and name in test for name in needed):
+        return None
+    return metrics.goal_summary(metrics.point_errors(test, predicted))
+
+
+def _ensemble_run(config, frame, out, n_train, progress, tracking_module, scratch) -> SurrogateRun:
+    """Fit the ensemble of ``config`` (:func:`~.train_general.train_general`) beside the array surrogates."""
+    from .train_general import train_general
+
+    if progress is not None:
+        progress.start("ensemble", n_train)
+    result = train_general(config, frame, out)
+    if progress is not None:
+        progress.done("ensemble", result["fit_seconds"])
+    run = SurrogateRun(
+        "ensemble",
+        result["model_dir"],
+        result["scores"],
+        result["fit_seconds"],
+        goal=result["goal"],
+        coverage=result["coverage"],
+    )
+    if tracking_module is not None:
+        run = _track_ensemble(tracking_module, config, frame, result, run, out, scratch)
+    return run
+
+
+def _track_ensemble(tracking_module, config, frame, result, run, out, scratch) -> SurrogateRun:
+    """The ensemble's child run: hyperparameters, test metrics per output and per point, figures, the model."""
+    from . import pyfunc
+    from .general import base_of, query_from_rows
+
+    model = result["model"]
+    with tracking_module.start_run(
+        config.tracking.experiment, run_name=f"{config.name}-ensemble", nested=True
+    ) as child:
+        tracking_module.log_params(
+            {"surrogate": "ensemble", "ensemble": model.to_dict()["hyperparameters"], "n_train": model.n_train_}
+        )
+        flat = {"fit_seconds": run.fit_seconds, "min_r2": run.score}
+        for output, row in run.scores.iterrows():
+            for column in ("r2", "nrmse", "max_error"):
+                flat[f"test_{column}_{output}"] = row[column]
+        flat.update({f"test_{k}": float(v) for k, v in result["goal"].items()})
+        flat.update({f"test_coverage_{k}": float(v) for k, v in result["coverage"].items()})
+        tracking_module.log_metrics(flat)
+        tracking_module.log_artifacts([out / "ensemble_parity.png", out / "ensemble_test_metrics.csv"], "plots")
+        tracking_module.log_artifacts([scratch / "config.json"], "config")
+        example = query_from_rows(frame.head(3), base_of(frame)).reset_index(drop=True)
+        code = pyfunc.write_model_code(scratch)
+        info = tracking_module.log_model_from_code(
+            code,
+            {pyfunc.ARTIFACT_KEY: str(run.model_dir)},
+            example,
+            model.predict(example).reset_index(drop=True),
+            registered_model_name=config.tracking.registered_model or None,
+            pip_requirements=pyfunc.requirements(),
+        )
+        version = getattr(info, "registered_model_version", None)
+        return replace(
+            run,
+            run_id=child.info.run_id,
+            model_uri=info.model_uri,
+            registered_version=None if version is None else str(version),
+        )
 
 
 def _track_surrogate(tracking_module, config, model, run, parts, parity, out, scratch) -> SurrogateRun:

@@ -146,7 +146,13 @@ def train_general(
     domain = ens.get("domain")
 
     def make() -> GeneralSurrogate:
-        return GeneralSurrogate(int(ens.get("members", 5)), dict(config.nn), int(ens.get("seed", 0)), domain)
+        return GeneralSurrogate(
+            int(ens.get("members", 5)),
+            config.ensemble_network,
+            int(ens.get("seed", 0)),
+            domain,
+            workers=int(ens.get("workers", 1)),
+        )
 
     def fit(train_rows: pd.DataFrame) -> tuple[GeneralSurrogate, float]:
         start = time.perf_counter()
