@@ -1,4 +1,4 @@
-"""The main job (``hydrobearing demo``) end to end on tiny inputs: dataset, both surrogates, UQ study, report.
+"""The main job (``hydrobearing demo``) end to end on tiny inputs: dataset, the surrogates, UQ study, report.
 
 The shipped demo inputs are the same files at full size; here they are shrunk (a few dozen samples on a
 coarse grid, a short training, a small study) so the chain runs in well under a minute.
@@ -23,9 +23,8 @@ ROOT = Path(__file__).resolve().parents[1]
 def _shrunk(tmp: Path) -> tuple[Path, Path, Path]:
     """Copies of the demo inputs with their sizes cut down (everything else as shipped)."""
     data = (ROOT / DEFAULT_DATASET_SPEC).read_text()
-    data = data.replace("samples = 3000", "samples = 48").replace(
-        "[base.fluid]", "[base.grid]\nn_theta = 32\nn_z = 8\n\n[base.fluid]"
-    )
+    # 120 samples: the ensemble needs 10 validation rows.
+    data = data.replace("samples = 4000", "samples = 120").replace("n_theta = 96\nn_z = 24", "n_theta = 32\nn_z = 8")
     (tmp / "datasets").mkdir()
     (tmp / "datasets" / "demo.toml").write_text(data)
     training = (ROOT / DEFAULT_TRAINING).read_text()
@@ -37,6 +36,7 @@ def _shrunk(tmp: Path) -> tuple[Path, Path, Path]:
         .replace("sizes = [100, 300, 600]", "sizes = [20]")
         .replace("max_epochs = 300", "max_epochs = 20")
     )
+    assert training.count("max_epochs = 20") == 2  # the learning curve's and the ensemble's
     (tmp / "training.toml").write_text(training)
     (tmp / "uq").mkdir()
     uq = (ROOT / DEFAULT_UQ).read_text()
@@ -65,11 +65,13 @@ def test_main_job_writes_every_stage_and_tracks_it(tmp_path):
         log=lambda _: None,
     )
     out = tmp_path / "report"
-    assert result.best_surrogate in {"nn", "pce"}
+    assert result.best_surrogate in {"nn", "pce", "ensemble"}
     report = result.report.read_text()
-    for heading in ("## Dataset", "## Surrogates", "### nn", "### pce", "## Uncertainty study", "mlflow ui"):
+    for heading in ("## Dataset", "## Surrogates", "### nn", "### pce", "### ensemble", "## Uncertainty study"):
         assert heading in report
-    assert "48 ok" in report
+    assert "mlflow ui" in report and "120 ok" in report
+    # Judged per point, with the ensemble's error bars checked on the test rows.
+    assert report.count("Per point on the test split") == 3 and "inside the predicted 95 % band" in report
     # Written for the engineer: units in the tables, the probabilities explained, links that work from the folder.
     assert "(MN/m)" in report and "kN·s/m" in report and "max_abs_error" not in report
     assert "What the probabilities mean" in report and "surrogate test RMSE" in report
@@ -82,7 +84,7 @@ def test_main_job_writes_every_stage_and_tracks_it(tmp_path):
         experiments = {row[0] for row in db.execute("select name from experiments")}
         runs = db.execute("select count(*) from runs").fetchone()[0]
     assert {"demo-surrogates", "demo-uq"} <= experiments
-    assert runs >= 3  # one per surrogate and the UQ study
+    assert runs >= 4  # one per surrogate and the UQ study
 
 
 def test_missing_input_is_refused_with_its_name(tmp_path):
