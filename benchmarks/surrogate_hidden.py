@@ -8,8 +8,9 @@ predicted 95 % band; the worst points with their groups; and a figure of the wor
 
     python benchmarks/surrogate_hidden.py [--model pretrained] [--hidden data/general-hidden] [--out report/hidden]
 
-The main job's model is scored the same way on its own box: ``hydrobearing generate datasets/demo-hidden.toml
---out data/demo-hidden``, then ``--model report/models/demo/nn --hidden data/demo-hidden --training-grid 64x16``.
+The main job's models are scored the same way on its own box: ``hydrobearing generate datasets/demo-hidden.toml
+--out data/demo-hidden``, then ``--model report/models/ensemble --hidden data/demo-hidden --training-grid 96x24``
+(or ``report/models/nn``, ``report/models/pce``).
 """
 
 from __future__ import annotations
@@ -38,6 +39,9 @@ def main() -> None:
     parser.add_argument("--hidden", default="data/general-hidden")
     parser.add_argument("--out", default="report/hidden")
     parser.add_argument("--worst", type=int, default=8)
+    parser.add_argument(
+        "--label", default=None, help="the model's name in the figure's title (default: by its kind and domain)"
+    )
     parser.add_argument(
         "--training-grid",
         default=None,
@@ -94,7 +98,11 @@ def main() -> None:
         ax.set_title(f"{label}: {len(ok)} hidden points")
         ax.legend(fontsize=8)
         fig.colorbar(sc, ax=ax, label="eccentricity ratio ε")
-    fig.suptitle(f"{'General' if general else 'Main-job'} surrogate against fresh solver runs (finer grid)")
+    if args.label is None:
+        # An ensemble trained on one bearing (the main job's) has a single L/D in its domain.
+        one_bearing = not general or np.ptp(model.bounds["length_to_diameter"]) == 0
+        args.label = "Main-job surrogate" if one_bearing else "General surrogate"
+    fig.suptitle(f"{args.label} ({type(model).__name__}) against fresh solver runs (finer grid)")
     fig.savefig(out / "hidden_errors.png", dpi=120)
     record = {
         "goal": summary,
