@@ -59,6 +59,10 @@ def test_uq_table_is_compact_with_units_and_the_surrogate_error():
     lines = uq_table(stats, {"kxx": 2e5})
     assert lines[0] == "| output | mean ± 95 % CI | std | 5 % quantile | 95 % quantile | surrogate test RMSE |"
     assert lines[2] == "| K_xx (MN/m) | 3 ± 0.01 | 0.4 | 2.4 | 3.7 | 0.2 |"
+    # A surrogate with error bars: the share of the spread its own error could explain, as a last column.
+    lines = uq_table(stats.assign(surrogate_error_share=0.0125), {"kxx": 2e5})
+    assert lines[0].endswith("| surrogate test RMSE | surrogate error share |")
+    assert lines[2] == "| K_xx (MN/m) | 3 ± 0.01 | 0.4 | 2.4 | 3.7 | 0.2 | 0.013 |"
 
 
 @pytest.mark.parametrize(

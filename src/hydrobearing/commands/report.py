@@ -60,10 +60,14 @@ def surrogate_table(scores: pd.DataFrame) -> list[str]:
 
 def uq_table(statistics: pd.DataFrame, rmse: Mapping[str, float] | None = None, confidence: float = 0.95) -> list[str]:
     """One row per output: mean ± half-width of its CI, std, 5 % and 95 % quantiles (display units), and the
-    surrogate's test RMSE beside them when given."""
+    surrogate's test RMSE beside them when given; with a surrogate that states its error, also the share of
+    each output's spread that error could explain (``surrogate_error_share``)."""
     header = ["output", f"mean ± {round(100 * confidence)} % CI", "std", "5 % quantile", "95 % quantile"]
     if rmse:
         header.append("surrogate test RMSE")
+    share = "surrogate_error_share" in statistics and statistics["surrogate_error_share"].notna().any()
+    if share:
+        header.append("surrogate error share")
     rows = []
     for _, s in statistics.iterrows():
         d = display(str(s["name"]))
@@ -79,6 +83,9 @@ def uq_table(statistics: pd.DataFrame, rmse: Mapping[str, float] | None = None, 
         if rmse:
             value = rmse.get(str(s["name"]))
             row.append("–" if value is None else _fmt(value * scale, 3))
+        if share:
+            value = s["surrogate_error_share"]
+            row.append("–" if not np.isfinite(value) else f"{value:.3f}")
         rows.append(row)
     return _markdown(header, rows)
 
@@ -174,7 +181,9 @@ def write_main_report(
         "",
         f"{n_valid} Monte Carlo samples ({spec.sampling}) of the scattered inputs, each evaluated by the **{best}** "
         f"surrogate. Its test RMSE is given beside each output: a spread (std) much larger than that RMSE "
-        "is the bearing's, not the surrogate's. Full report: "
+        "is the bearing's, not the surrogate's. A surrogate with error bars also gives the share of each output's "
+        "variance its own stated error could explain, mean(σ_surrogate²) / var(output): near 1 the study does not "
+        "resolve that output. Full report: "
         f"[`uq/report.md`]({_rel(uq_dir / 'report.md', out)}).",
         "",
     ]
