@@ -6,8 +6,8 @@ K and C; above it, it adds nothing. So the coefficients turn sharply over a few 
 number, while ε and φ hardly change. A smooth surrogate rounds such a corner off. The corner is physics, not
 grid noise: it stays where it is as the grid is refined.
 
-This script sweeps the load through the main job's worst hidden point (paper comparison bearing, m = 0.17,
-wear depth 27.9 µm, 10°, speed 261.8 rad/s; docs/surrogates.md) on three grids. It prints each K and C term
+This script sweeps the load through the main job's network's worst hidden point (paper comparison bearing,
+m = 0.17, wear depth 27.9 µm, 10°, speed 261.8 rad/s; docs/surrogates.md) on three grids. It prints each K and C term
 against its matrix's largest entry. It draws those terms against S, and the mid-plane pressure at four loads
 (``report/kinks/kinks.png``).
 
@@ -211,7 +211,8 @@ def main() -> None:
     ax.set_title("mid-plane pressure: the zone near 25° vanishes")
     ax.legend(fontsize=8)
     fig.suptitle(
-        "Main job's worst hidden point: elliptical m = 0.17, wear 27.9 µm at 10°, 261.8 rad/s, Gumbel cavitation"
+        "A light-load point of the main job's box: elliptical m = 0.17, wear 27.9 µm at 10°, 261.8 rad/s, "
+        "Gumbel cavitation"
     )
     fig.savefig(out / "kinks.png", dpi=110)
     print(

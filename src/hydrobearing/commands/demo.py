@@ -8,9 +8,10 @@ import argparse
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "demo",
-        help="dataset -> surrogates -> UQ study -> report folder (5–10 minutes on 2 cores)",
-        description="Generate the demo dataset, train the network and PCE surrogates, run the UQ study through "
-        "the better one and write a report folder; every training and study is an MLflow run.",
+        help="dataset -> surrogates -> UQ study -> report folder (about 10 minutes on 2 cores)",
+        description="Generate the demo dataset, train the network, the PCE and the ensemble over the dimensionless "
+        "groups, run the UQ study through the best and write a report folder; every training and study is an "
+        "MLflow run.",
     )
     p.add_argument("--out", default="report", help="report folder (default: report)")
     p.add_argument("--workers", type=int, default=None, help="solver processes (default: the cores)")

@@ -1,4 +1,4 @@
-"""The end-to-end main job: dataset → both surrogates → UQ study → report folder, all tracked in MLflow.
+"""The end-to-end main job: dataset → the surrogates → UQ study → report folder, all tracked in MLflow.
 
 :func:`run_demo` chains the library functions of the layers below — nothing here solves, trains or samples
 by itself — and writes ``OUT/README.md``, a one-page report that points at every table and figure.
@@ -49,7 +49,7 @@ def run_demo(
     progress: bool = True,
     log=print,
 ) -> DemoResult:
-    """Generate the dataset, train both surrogates, run the UQ study through the better one, write a report.
+    """Generate the dataset, train the config's surrogates, run the UQ study through the best, write a report.
 
     Re-running resumes the dataset (finished chunks are kept) and starts new MLflow runs.
     """
