@@ -355,7 +355,15 @@ def _ensemble_run(config, frame, out, n_train, progress, tracking_module, scratc
     result = train_general(config, frame, out)
     if progress is not None:
         progress.done("ensemble", result["fit_seconds"])
-    run = SurrogateRun(
+    run = _ensemble_result_run(result)
+    if tracking_module is not None:
+        run = _track_ensemble(tracking_module, config, frame, result, run, out, scratch)
+    return run
+
+
+def _ensemble_result_run(result: dict[str, Any]) -> SurrogateRun:
+    """The :class:`SurrogateRun` of a :func:`~.train_general.train_general` result (no MLflow ids yet)."""
+    return SurrogateRun(
         "ensemble",
         result["model_dir"],
         result["scores"],
@@ -363,14 +371,10 @@ def _ensemble_run(config, frame, out, n_train, progress, tracking_module, scratc
         goal=result["goal"],
         coverage=result["coverage"],
     )
-    if tracking_module is not None:
-        run = _track_ensemble(tracking_module, config, frame, result, run, out, scratch)
-    return run
 
 
 def _track_ensemble(tracking_module, config, frame, result, run, out, scratch) -> SurrogateRun:
     """The ensemble's child run: hyperparameters, test metrics per output and per point, figures, the model."""
-    from . import pyfunc
     from .general import base_of, query_from_rows
 
     model = result["model"]
@@ -380,32 +384,14 @@ def _track_ensemble(tracking_module, config, frame, result, run, out, scratch) -
         tracking_module.log_params(
             {"surrogate": "ensemble", "ensemble": model.to_dict()["hyperparameters"], "n_train": model.n_train_}
         )
-        flat = {"fit_seconds": run.fit_seconds, "min_r2": run.score}
-        for output, row in run.scores.iterrows():
-            for column in ("r2", "nrmse", "max_error"):
-                flat[f"test_{column}_{output}"] = row[column]
+        flat = _test_metrics(run)
         flat.update({f"test_{k}": float(v) for k, v in result["goal"].items()})
         flat.update({f"test_coverage_{k}": float(v) for k, v in result["coverage"].items()})
         tracking_module.log_metrics(flat)
         tracking_module.log_artifacts([out / "ensemble_parity.png", out / "ensemble_test_metrics.csv"], "plots")
         tracking_module.log_artifacts([scratch / "config.json"], "config")
         example = query_from_rows(frame.head(3), base_of(frame)).reset_index(drop=True)
-        code = pyfunc.write_model_code(scratch)
-        info = tracking_module.log_model_from_code(
-            code,
-            {pyfunc.ARTIFACT_KEY: str(run.model_dir)},
-            example,
-            model.predict(example).reset_index(drop=True),
-            registered_model_name=config.tracking.registered_model or None,
-            pip_requirements=pyfunc.requirements(),
-        )
-        version = getattr(info, "registered_model_version", None)
-        return replace(
-            run,
-            run_id=child.info.run_id,
-            model_uri=info.model_uri,
-            registered_version=None if version is None else str(version),
-        )
+        return _log_model(tracking_module, config, model, run, example, scratch, child.info.run_id)
 
 
 def _track_surrogate(tracking_module, config, model, run, parts, parity, out, scratch) -> SurrogateRun:
@@ -417,11 +403,7 @@ def _track_surrogate(tracking_module, config, model, run, parts, parity, out, sc
         tracking_module.log_params(
             {"surrogate": run.kind, run.kind: model.estimator_.get_params(), "n_train": model.n_train_}
         )
-        flat = {"fit_seconds": run.fit_seconds, "min_r2": run.score}
-        for output, row in run.scores.iterrows():
-            for column in ("r2", "nrmse", "max_error"):
-                flat[f"test_{column}_{output}"] = row[column]
-        tracking_module.log_metrics(flat)
+        tracking_module.log_metrics(_test_metrics(run))
         history = getattr(model.estimator_, "history_", None) or {}
         for name in ("train_loss", "validation_loss"):
             if history.get(name):
@@ -435,22 +417,35 @@ def _track_surrogate(tracking_module, config, model, run, parts, parity, out, sc
         tracking_module.log_artifacts(artifacts, "plots")
         tracking_module.log_artifacts([scratch / "split.json", scratch / "config.json"], "config")
         example = pyfunc.input_example(model, parts["test"])
-        code = pyfunc.write_model_code(scratch)
-        info = tracking_module.log_model_from_code(
-            code,
-            {pyfunc.ARTIFACT_KEY: str(run.model_dir)},
-            example,
-            model.predict(example).reset_index(drop=True),
-            registered_model_name=config.tracking.registered_model or None,
-            pip_requirements=pyfunc.requirements(),
-        )
-        version = getattr(info, "registered_model_version", None)
-        return replace(
-            run,
-            run_id=child.info.run_id,
-            model_uri=info.model_uri,
-            registered_version=None if version is None else str(version),
-        )
+        return _log_model(tracking_module, config, model, run, example, scratch, child.info.run_id)
+
+
+def _test_metrics(run: SurrogateRun) -> dict[str, float]:
+    """A child run's test metrics: fit time, worst R², and R², NRMSE and max error per output."""
+    flat = {"fit_seconds": run.fit_seconds, "min_r2": run.score}
+    for output, row in run.scores.iterrows():
+        for column in ("r2", "nrmse", "max_error"):
+            flat[f"test_{column}_{output}"] = row[column]
+    return flat
+
+
+def _log_model(tracking_module, config, model, run, example, scratch, run_id) -> SurrogateRun:
+    """Log ``model`` as a pyfunc model in the open child run (registered under the config's name), and
+    return ``run`` with its MLflow ids."""
+    from . import pyfunc
+
+    info = tracking_module.log_model_from_code(
+        pyfunc.write_model_code(scratch),
+        {pyfunc.ARTIFACT_KEY: str(run.model_dir)},
+        example,
+        model.predict(example).reset_index(drop=True),
+        registered_model_name=config.tracking.registered_model or None,
+        pip_requirements=pyfunc.requirements(),
+    )
+    version = getattr(info, "registered_model_version", None)
+    return replace(
+        run, run_id=run_id, model_uri=info.model_uri, registered_version=None if version is None else str(version)
+    )
 
 
 def _train_ensemble(
@@ -485,14 +480,7 @@ def _train_ensemble(
             if config_path is not None:
                 tracking_module.log_artifacts(config_path, "config")
     (out / "summary.txt").write_text(metrics.format_table({"ensemble": result["scores"]}) + "\n")
-    run = SurrogateRun(
-        "ensemble",
-        result["model_dir"],
-        result["scores"],
-        result["fit_seconds"],
-        goal=result["goal"],
-        coverage=result["coverage"],
-    )
+    run = _ensemble_result_run(result)
     return TrainingResult(
         config=config,
         runs={"ensemble": run},
