@@ -276,8 +276,12 @@ def test_members_fitted_side_by_side_are_the_members_fitted_in_turn():
     y = np.column_stack([np.sin(3 * X[:, 0]) + X[:, 1] ** 2, X[:, 2]])
     params = {"hidden_layers": [8], "max_epochs": 4, "patience": 4, "optimizer": "lbfgs", "device": "cpu"}
     alone = EnsembleRegressor(2, params, 0, workers=1).fit(X[:80], y[:80], X[80:], y[80:])
-    pooled = EnsembleRegressor(2, params, 0, workers=2).fit(X[:80], y[:80], X[80:], y[80:])
+    told = []
+    pooled = EnsembleRegressor(2, params, 0, workers=2).fit(
+        X[:80], y[:80], X[80:], y[80:], progress=lambda k, n, member: told.append((k, n))
+    )
     np.testing.assert_array_equal(alone.predict_members(X), pooled.predict_members(X))
+    assert told == [(1, 2), (2, 2)]  # told as each member finishes
 
 
 def test_domain_defaults_to_the_design_box_in_the_groups():

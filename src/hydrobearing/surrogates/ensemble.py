@@ -72,12 +72,21 @@ class EnsembleRegressor:
                 if progress is not None:
                     progress(k + 1, self.members, fitted[-1])
         else:
-            from ..runtime.executor import map_chunks
+            from concurrent.futures import as_completed
 
-            fitted = map_chunks(_fit_member, [(job,) for job in jobs], min(self.workers, self.members))
-            if progress is not None:
-                for k, member in enumerate(fitted):
-                    progress(k + 1, self.members, member)
+            from ..runtime.executor import open_executor
+
+            pool = open_executor(min(self.workers, self.members))
+            try:
+                futures = {pool.executor.submit(_fit_member, job): k for k, job in enumerate(jobs)}
+                fitted = [None] * len(jobs)
+                # Told as each member finishes (a fit takes minutes), kept in seed order.
+                for done, future in enumerate(as_completed(futures), start=1):
+                    fitted[futures[future]] = future.result()
+                    if progress is not None:
+                        progress(done, self.members, fitted[futures[future]])
+            finally:
+                pool.close()
         self.members_ = fitted
         self.n_features_in_ = fitted[0].n_features_in_
         self.n_outputs_ = fitted[0].n_outputs_
