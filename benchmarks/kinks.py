@@ -83,7 +83,7 @@ def bend(hidden, base: dict, delta: float) -> np.ndarray:
     from hydrobearing.datasets.spec import DERIVED_INPUTS, INPUT_PATHS
     from hydrobearing.reynolds import kernels
     from hydrobearing.surrogates.general import query_from_rows
-    from hydrobearing.surrogates.train_general import solve_rows
+    from hydrobearing.surrogates.solving import solve_rows
 
     names = [c for c in hidden.columns if c in INPUT_PATHS or c in DERIVED_INPUTS]
     design = hidden[names].reset_index(drop=True)

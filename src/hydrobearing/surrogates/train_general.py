@@ -28,6 +28,7 @@ from . import groups, metrics, plots
 from .config import TrainingConfig, split_indices
 from .ensemble import Z95, coverage
 from .general import GeneralSurrogate, base_of, query_from_rows
+from .solving import solve_rows
 
 
 def usable(frame: pd.DataFrame) -> tuple[pd.DataFrame, dict[str, int]]:
@@ -83,33 +84,6 @@ def candidates(metadata: Mapping[str, Any], n: int, seed: int) -> pd.DataFrame:
     spec = load_spec(metadata["spec"], check_cases=False)
     spec = dataclasses.replace(spec, design=dataclasses.replace(spec.design, method="lhs", samples=n, seed=seed))
     return design_inputs(spec)
-
-
-def solve_rows(design: pd.DataFrame, base: Mapping[str, Any], workers: int = 1) -> pd.DataFrame:
-    """Solve the rows of a design with the datasets' evaluator (failures recorded, as in a dataset)."""
-    from ..datasets.evaluate import evaluate_sample, solve_sample
-
-    names = [c for c in design.columns if c != "sample_id"]
-    jobs = [dict(zip(names, map(float, row), strict=True)) for row in design[names].to_numpy()]
-    if workers > 1:
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(workers) as pool:
-            results = list(pool.map(_solve_one, [(dict(base), j) for j in jobs], chunksize=4))
-    else:
-        results = [evaluate_sample(solve_sample, base, j, False)[0] for j in jobs]
-    rows = [
-        {**({"sample_id": sid} if "sample_id" in design else {}), **j, **r}
-        for sid, j, r in zip(design.get("sample_id", range(len(jobs))), jobs, results, strict=True)
-    ]
-    return pd.DataFrame(rows)
-
-
-def _solve_one(args: tuple[dict, dict]) -> dict:
-    from ..datasets.evaluate import evaluate_sample, solve_sample
-
-    base, inputs = args
-    return evaluate_sample(solve_sample, base, inputs, False)[0]
 
 
 def _curve_row(stage: str, n_train: int, result: dict[str, Any]) -> dict[str, Any]:
