@@ -425,3 +425,7 @@ def test_adaptive_rounds_add_solved_rows_and_compare_with_plain_lhs(tmp_path):
     assert (tmp_path / "models" / "adaptive_curve.png").stat().st_size > 10_000
     saved = pd.read_csv(tmp_path / "models" / "adaptive_curve.csv")
     assert saved["coefficient_p95"].between(0, 10).all()
+    # The saved model keeps the case its rows were solved in (a re-solve of a query needs it).
+    from hydrobearing.surrogates.general import base_of
+
+    assert load(result["model_dir"]).base_case_ == base_of(frame)

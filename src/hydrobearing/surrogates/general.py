@@ -233,6 +233,9 @@ class GeneralSurrogate:
         )
         self.ensemble_ = ensemble
         self.domain_ = domain
+        # The case the rows were solved in (grid, film, cavitation, fixed inputs): what a re-solve of a query
+        # needs (:mod:`.refine`).
+        self.base_case_ = base
         self.defaults_ = {n: float(np.median(query[n])) for n in groups.QUERY_COLUMNS}
         # Calibrate the spread on the validation rows, in the dimensional outputs.
         values = groups.outputs(ensemble.predict_members(X_val), query_val)
@@ -358,6 +361,7 @@ class GeneralSurrogate:
             "spread_floor": self.spread_floor_.tolist(),
             "n_train": int(self.n_train_),
             "n_calibration": int(self.n_calibration_),
+            "base_case": getattr(self, "base_case_", None),
             "hyperparameters": {"members": int(self.members), "params": dict(self.params or {}), "seed": self.seed},
             "hydrobearing_version": __version__,
         }
@@ -407,4 +411,8 @@ class GeneralSurrogate:
         model.n_train_ = int(meta.get("n_train", 0))
         model.n_calibration_ = int(meta.get("n_calibration", 0))
         model.record_ = dict(meta.get("record", {}))
+        base = meta.get("base_case")  # absent in artifacts written before it was kept
+        if base is not None and not isinstance(base, Mapping):
+            raise ArtifactError(f"{directory / META}: base_case must be a table; got {type(base).__name__}")
+        model.base_case_ = None if base is None else dict(base)
         return model
