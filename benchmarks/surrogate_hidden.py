@@ -48,6 +48,14 @@ def main() -> None:
         metavar="NxM",
         help="also re-solve the hidden points on this grid (the training data's): the data floor of the goal",
     )
+    parser.add_argument(
+        "--refine",
+        default=None,
+        metavar="TOLERANCES",
+        help="also answer the hidden points with surrogates.refine.predict_or_solve at these comma-separated K/C "
+        "band tolerances (e.g. 0.01,0.02,0.03): the share re-solved, the errors and the time of each",
+    )
+    parser.add_argument("--workers", type=int, default=2, help="processes for the re-solves of --refine")
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -112,9 +120,40 @@ def main() -> None:
     }
     if args.training_grid:
         record["training_grid"] = data_floor(ok, predicted, args.training_grid, base_of(frame))
+    if args.refine:
+        if not general:
+            raise SystemExit("--refine needs a model with error bars (an ensemble)")
+        record["refine"] = refine_study(model, ok, query, [float(t) for t in args.refine.split(",")], args.workers)
     (out / "hidden.json").write_text(json.dumps(record, indent=2))
     errors.assign(**{k: g[k] for k in g}).to_csv(out / "hidden_point_errors.csv", index=False)
     print(f"\nwrote {out / 'hidden_errors.png'}, {out / 'hidden.json'}")
+
+
+def refine_study(model, hidden, query, tolerances: list[float], workers: int) -> list[dict]:
+    """The hidden points answered by :func:`~hydrobearing.surrogates.refine.predict_or_solve`: per K/C band
+    tolerance (ε and φ at the goal's maximum), the share the solver answered, the goal figures, the time."""
+    import time
+
+    from hydrobearing.reynolds import kernels
+    from hydrobearing.surrogates.refine import SOURCE, Tolerance, predict_or_solve
+
+    rows = []
+    print(
+        f"\nre-solve where a band is wide (predict_or_solve, solver on the model's training grid, {workers} workers):"
+    )
+    for tol in tolerances:
+        start = time.perf_counter()
+        with kernels.batch():
+            answered = predict_or_solve(model, query, Tolerance(coefficient=tol), workers=workers)
+        seconds = time.perf_counter() - start
+        solved = (answered[SOURCE] != "surrogate").to_numpy()
+        summary = metrics.goal_summary(metrics.point_errors(hidden, answered))
+        print(
+            f"  K/C band > {100 * tol:g} %: {100 * solved.mean():5.1f} % re-solved in {seconds:5.1f} s; "
+            + metrics.format_goal(summary)
+        )
+        rows.append({"tolerance": tol, "share_solved": float(solved.mean()), "seconds": seconds, "goal": summary})
+    return rows
 
 
 def data_floor(hidden, predicted, grid: str, base) -> dict:
@@ -125,7 +164,7 @@ def data_floor(hidden, predicted, grid: str, base) -> dict:
     import copy
 
     from hydrobearing.datasets.spec import DERIVED_INPUTS, INPUT_PATHS
-    from hydrobearing.surrogates.train_general import solve_rows
+    from hydrobearing.surrogates.solving import solve_rows
 
     n_theta, n_z = (int(v) for v in grid.lower().split("x"))
     coarse_base = copy.deepcopy(dict(base))

@@ -69,6 +69,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         action="store_true",
         help="general surrogate: refuse (exit 2) a query outside the trained domain instead of flagging it",
     )
+    predict.add_argument(
+        "--refine",
+        action="store_true",
+        help="general surrogate: re-solve with the solver (in the training case) every row whose 95 %% band is "
+        "wider than the accuracy goal's maximum (3 %% of the matrix's largest entry, 0.01 in ε, 1° in φ); "
+        "the column 'source' says which rows (docs/surrogates-general.md)",
+    )
+    predict.add_argument(
+        "--tolerance",
+        type=float,
+        default=None,
+        metavar="FRACTION",
+        help="with --refine: the widest 95 %% band of a K or C term kept, as a fraction of its matrix's largest "
+        "entry (default 0.03)",
+    )
+    predict.add_argument("--workers", type=int, default=1, help="processes for the re-solves of --refine (default 1)")
     predict.set_defaults(func=_predict)
 
 
@@ -179,6 +195,11 @@ def _predict(args: argparse.Namespace) -> int:
 
     if isinstance(model, GeneralSurrogate):
         return _predict_general(model, args)
+    if args.refine:
+        raise InvalidParameterError(
+            "--refine needs a surrogate with error bars (an ensemble: 'pretrained', or a trained ensemble's "
+            f"directory); {args.model!r} has none"
+        )
     if args.input is not None:
         frame = _read_batch(args.input, tuple(model.input_names))
         queries = frame[list(model.input_names)].astype(float).reset_index(drop=True)
@@ -232,7 +253,14 @@ def _predict_general(model, args: argparse.Namespace) -> int:
         queries = pd.DataFrame({k: np.resize(np.asarray(v, float), n) for k, v in given.items()}, index=range(n))
         extra = pd.DataFrame(index=queries.index)
     full = model.complete_query(queries)
-    predicted = model.predict(full, outside="refuse" if args.refuse_outside else "flag")
+    outside = "refuse" if args.refuse_outside else "flag"
+    if args.refine:
+        from .refine import SOURCE, Tolerance, predict_or_solve
+
+        tolerance = Tolerance() if args.tolerance is None else Tolerance(coefficient=args.tolerance)
+        predicted = predict_or_solve(model, full, tolerance, workers=args.workers, outside=outside)
+    else:
+        predicted = model.predict(full, outside=outside)
     result = pd.concat([extra, full, predicted], axis=1)
     if args.output is not None:
         out = _write_table(result, args.output)
@@ -248,6 +276,18 @@ def _predict_general(model, args: argparse.Namespace) -> int:
             "their outside_domain is true",
             file=sys.stderr,
         )
+    if args.refine:
+        counts = result[SOURCE].value_counts()
+        print(
+            f"{int(counts.get('solver', 0))} of {len(result)} row(s) re-solved with the solver (a band wider than "
+            f"{tolerance.coefficient:g} of the matrix's largest entry, {tolerance.eccentricity:g} in ε or "
+            f"{tolerance.attitude_deg:g}° in φ), {int(counts.get('failed', 0))} failed",
+            file=sys.stderr,
+        )
+        if counts.get("failed", 0):
+            first = result.loc[result[SOURCE] == "failed", "reason"].iloc[0]
+            print(f"error: a re-solve failed, its outputs are empty (NaN): {first}", file=sys.stderr)
+            return 1
     return 0
 
 

@@ -53,6 +53,7 @@ class Evaluation:
     wall_time: float
     evaluator: str
     uncertainty: pd.DataFrame | None = None  # surrogate's own standard uncertainty, ``<output>_std`` columns
+    solved: np.ndarray | None = None  # bool per sample: answered by the solver (``evaluator.refine``)
 
     def surrogate_error_share(self) -> pd.Series | None:
         """Per output, mean(σ_surrogate²) / var(output): how much of the spread the surrogate's own error
@@ -75,6 +76,11 @@ class Evaluation:
     @property
     def n_outside(self) -> int:
         return int(np.count_nonzero(self.outside))
+
+    @property
+    def n_solved(self) -> int:
+        """Samples the solver answered because the surrogate's band was too wide (0 without refine)."""
+        return 0 if self.solved is None else int(np.count_nonzero(self.solved))
 
 
 def outside_box_counts(inputs: pd.DataFrame, bounds: Mapping[str, tuple[float, float]]) -> dict[str, int]:
@@ -102,7 +108,9 @@ class SurrogateEvaluator:
 
     ``allow_outside``: False refuses a batch with any sample outside the training box (an
     :class:`InvalidParameterError` with the count), True evaluates and flags them.
-    ``batch_size`` bounds the memory of one ``predict`` call.
+    ``batch_size`` bounds the memory of one ``predict`` call. ``refine``: a surrogate with error bars
+    answers where its 95 % band is within ``tolerance`` (K/C term band / matrix max; None: the goal's 3 %)
+    and the solver, with ``workers`` processes, elsewhere (:func:`hydrobearing.surrogates.refine.predict_or_solve`).
     """
 
     predictor: Predictor
@@ -110,6 +118,19 @@ class SurrogateEvaluator:
     allow_outside: bool = False
     batch_size: int = 262144
     name: str = "surrogate"
+    refine: bool = False
+    tolerance: Any = None  # float (the K/C band), a surrogates.refine.Tolerance, or None (the goal's maximum)
+    workers: int = 1
+
+    def _predict(self, batch: pd.DataFrame) -> pd.DataFrame:
+        if not self.refine:
+            return self.predictor.predict(batch)
+        from ..surrogates.refine import Tolerance, predict_or_solve
+
+        tolerance = self.tolerance
+        if tolerance is None or isinstance(tolerance, (int, float)):
+            tolerance = Tolerance() if tolerance is None else Tolerance(coefficient=float(tolerance))
+        return predict_or_solve(self.predictor, batch, tolerance, workers=self.workers)
 
     @property
     def input_names(self) -> tuple[str, ...]:
@@ -131,7 +152,7 @@ class SurrogateEvaluator:
             )
         parts = []
         for start in range(0, len(inputs), self.batch_size):
-            parts.append(self.predictor.predict(inputs.iloc[start : start + self.batch_size]))
+            parts.append(self._predict(inputs.iloc[start : start + self.batch_size]))
         pred = pd.concat(parts, ignore_index=True) if len(parts) > 1 else parts[0].reset_index(drop=True)
         if "outside_training_box" in pred.columns:
             outside = outside | pred["outside_training_box"].to_numpy(dtype=bool)
@@ -153,6 +174,12 @@ class SurrogateEvaluator:
         uncertainty = pred[stds].astype(float).reset_index(drop=True) if stds else None
         failed = ~np.isfinite(outputs.to_numpy()).all(axis=1)
         reasons = tuple("non-finite prediction" if f else "" for f in failed) if failed.any() else ("",) * len(failed)
+        solved = None
+        if "source" in pred.columns:  # refined: the solver's rows, and its failures with their reasons
+            source = pred["source"].to_numpy()
+            solved = source == "solver"
+            failed = failed | (source == "failed")
+            reasons = tuple(str(pred["reason"].iloc[i]) if source[i] == "failed" else r for i, r in enumerate(reasons))
         return Evaluation(
             outputs=outputs,
             inputs=inputs.reset_index(drop=True),
@@ -162,6 +189,7 @@ class SurrogateEvaluator:
             wall_time=time.perf_counter() - t0,
             evaluator=self.name,
             uncertainty=uncertainty,
+            solved=solved,
         )
 
 
@@ -253,7 +281,21 @@ def make_evaluator(
         predictor = surrogates.load(ev.model, tracking_uri=tracking_uri)
     check_base_case(predictor, spec, ev.model)
     allow = ev.allow_outside if allow_outside is None else allow_outside
-    return SurrogateEvaluator(predictor, spec, allow_outside=allow, name=f"surrogate {ev.model}")
+    if ev.refine and getattr(predictor, "base_case_", None) is None:
+        raise InvalidParameterError(
+            f"evaluator.refine needs a surrogate with error bars saved with its training case (an ensemble); "
+            f"{ev.model!r} is not one"
+        )
+    name = f"surrogate {ev.model}" + (" refined by the solver" if ev.refine else "")
+    return SurrogateEvaluator(
+        predictor,
+        spec,
+        allow_outside=allow,
+        name=name,
+        refine=ev.refine,
+        tolerance=ev.tolerance,
+        workers=ev.workers or 1,
+    )
 
 
 def check_base_case(predictor: Any, spec: UQSpec, model: Any = None) -> None:

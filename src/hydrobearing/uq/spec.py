@@ -29,6 +29,8 @@ thresholds whose probabilities are wanted, and optional Sobol and ROSS-export se
     kind = "surrogate"          # surrogate | solver
     model = "models:/hydrobearing-pce@best"
     allow_outside = false
+    # refine = true             # an ensemble: the solver answers the samples whose band is wider than
+    # tolerance = 0.03          # this (K, C term / matrix max); workers = 2 for those solves
 
     [thresholds]
     min_film_limit = 5e-6       # m
@@ -225,6 +227,9 @@ class EvaluatorSpec:
 
     ``allow_outside``: evaluate samples outside the surrogate's training box (flagged) instead of
     refusing the study. ``workers``/``scheduler``: the solver's local pool size / Dask scheduler address.
+    ``refine`` (surrogate with error bars): re-solve with the solver every sample whose 95 % band is wider
+    than ``tolerance`` (a K or C term's half-band / its matrix's largest entry, default 0.03; ε 0.01, φ 1°),
+    with ``workers`` processes (:mod:`hydrobearing.surrogates.refine`).
     """
 
     kind: str
@@ -232,20 +237,35 @@ class EvaluatorSpec:
     allow_outside: bool = False
     workers: int | None = None
     scheduler: str | None = None
+    refine: bool = False
+    tolerance: float | None = None
 
     def __post_init__(self) -> None:
         check_choice("evaluator.kind", self.kind, EVALUATORS)
         _check_bool("evaluator.allow_outside", self.allow_outside)
+        _check_bool("evaluator.refine", self.refine)
         if self.model is not None:
             _check_text("evaluator.model", self.model)
         if self.scheduler is not None:
             _check_text("evaluator.scheduler", self.scheduler)
+        if self.tolerance is not None:
+            if not self.refine:
+                raise InvalidParameterError("evaluator.tolerance applies with evaluator.refine = true only")
+            _check_number("evaluator.tolerance", self.tolerance)
+            check_positive("evaluator.tolerance", self.tolerance)
         if self.kind == "surrogate":
             if not self.model:
                 raise InvalidParameterError("evaluator.model is required for a surrogate evaluator")
-            if self.workers is not None or self.scheduler is not None:
-                raise InvalidParameterError("evaluator.workers/scheduler apply to the solver evaluator only")
+            if self.scheduler is not None or (self.workers is not None and not self.refine):
+                raise InvalidParameterError(
+                    "evaluator.workers/scheduler apply to the solver evaluator only (workers: also to a "
+                    "surrogate's re-solves with evaluator.refine = true)"
+                )
+            if self.workers is not None:
+                check_int("evaluator.workers", self.workers, 1)
         else:
+            if self.refine:
+                raise InvalidParameterError("evaluator.refine applies to the surrogate evaluator only")
             if self.model is not None:
                 raise InvalidParameterError("evaluator.model applies to the surrogate evaluator only")
             if self.workers is not None:
@@ -500,7 +520,7 @@ def spec_from_dict(data: Mapping[str, Any], base_dir: str | Path | None = None) 
         correlation = Correlation(parameters=tuple(corr["parameters"]), matrix=corr["matrix"])
 
     ev = _table(data, "evaluator")
-    check_keys("[evaluator]", ev, ("kind", "model", "allow_outside", "workers", "scheduler"))
+    check_keys("[evaluator]", ev, ("kind", "model", "allow_outside", "workers", "scheduler", "refine", "tolerance"))
     if "kind" not in ev:
         raise InvalidParameterError("evaluator.kind is required ('surrogate' or 'solver')")
     evaluator = EvaluatorSpec(**dict(ev))

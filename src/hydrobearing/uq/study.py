@@ -92,6 +92,7 @@ class UQResult:
             "n_valid": int(self.valid.sum()),
             "n_failed": ev.n_failed,
             "n_outside_training_box": ev.n_outside,
+            "n_solved_by_solver": ev.n_solved,
             "evaluation_time_s": ev.wall_time,
             "wall_time_s": self.wall_time,
             "timings_s": dict(self.timings),
@@ -212,6 +213,11 @@ def run_uq(
         notes.append(
             f"{evaluation.n_failed} of {len(samples)} samples failed and are left out of the statistics "
             f"(commonest reasons: {common})"
+        )
+    if evaluation.n_solved:
+        notes.append(
+            f"{evaluation.n_solved} of {len(samples)} samples were answered by the solver: the surrogate's 95 % "
+            "band was wider than the tolerance there (evaluator.refine)"
         )
     if evaluation.n_outside:
         notes.append(
@@ -434,7 +440,15 @@ def write_report(result: UQResult, outdir: str | Path) -> dict[str, Path]:
 
     lines = [f"# UQ study: {result.spec.name}", ""]
     summary = result.summary()
-    for key in ("evaluator", "n_samples", "sampling", "n_valid", "n_failed", "n_outside_training_box"):
+    for key in (
+        "evaluator",
+        "n_samples",
+        "sampling",
+        "n_valid",
+        "n_failed",
+        "n_outside_training_box",
+        "n_solved_by_solver",
+    ):
         lines.append(f"- {key}: {summary[key]}")
     lines.append(f"- evaluation time: {summary['evaluation_time_s']:.3g} s; study: {summary['wall_time_s']:.3g} s")
     for note in result.notes:
@@ -512,6 +526,7 @@ def log_study(result: UQResult, report_dir: Path, tracking_uri: str | None = Non
             "n_valid": float(result.valid.sum()),
             "n_failed": float(result.evaluation.n_failed),
             "n_outside_training_box": float(result.evaluation.n_outside),
+            "n_solved_by_solver": float(result.evaluation.n_solved),
             "wall_time_s": result.wall_time,
             "evaluation_time_s": result.evaluation.wall_time,
         }
