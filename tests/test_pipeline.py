@@ -80,6 +80,11 @@ def test_main_job_writes_every_stage_and_tracks_it(tmp_path):
     assert (out / "uq" / "report.md").is_file() and (out / "uq" / "histograms.png").is_file()
     assert list((out / "figures" / "dataset").glob("*.png"))
     assert set(json.loads((out / "timings.json").read_text())) == {"dataset", "surrogates", "uq"}
+    # uq/demo.toml asks the solver to answer where the band is wide: done when the best has error bars.
+    uq_summary = json.loads((out / "uq" / "summary.json").read_text())
+    refined = "refined by the solver" in uq_summary["evaluator"]
+    assert refined == (result.best_surrogate == "ensemble")
+    assert uq_summary["n_solved_by_solver"] >= 0 and (refined or uq_summary["n_solved_by_solver"] == 0)
     with sqlite3.connect(tmp_path / "mlflow.db") as db:
         experiments = {row[0] for row in db.execute("select name from experiments")}
         runs = db.execute("select count(*) from runs").fetchone()[0]

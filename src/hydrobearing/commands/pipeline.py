@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import os
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..errors import InvalidParameterError
@@ -94,6 +94,11 @@ def run_demo(
     t0 = time.perf_counter()
     spec = uq.load_spec(uq_spec)
     predictor = surrogates.load(trained.runs[trained.best].model_dir)
+    if spec.evaluator.refine and getattr(predictor, "base_case_", None) is None:
+        # The spec asks the solver to answer where the surrogate's band is wide; a best surrogate without
+        # error bars cannot say where, so the study runs on its answers alone and says so.
+        log(f"note: evaluator.refine needs error bars; the best surrogate ({trained.best}) has none: not refined")
+        spec = replace(spec, evaluator=replace(spec.evaluator, refine=False, tolerance=None, workers=None))
     result = uq.run_uq(spec, predictor=predictor, outdir=out / "uq", tracking_uri=uri)
     timings["uq"] = time.perf_counter() - t0
 

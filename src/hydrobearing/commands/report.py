@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from ..plots.units import display
-from ..surrogates.metrics import format_goal
+from ..surrogates.metrics import GOAL, format_goal
 
 __all__ = ["probability_sentence", "surrogate_table", "uq_table", "write_main_report"]
 
@@ -187,6 +187,17 @@ def write_main_report(
         f"[`uq/report.md`]({_rel(uq_dir / 'report.md', out)}).",
         "",
     ]
+    n_solved = int(getattr(result.evaluation, "n_solved", 0))
+    if n_solved:
+        tol = getattr(spec.evaluator, "tolerance", None) or GOAL["coefficient_max"]
+        lines += [
+            f"{n_solved} of {len(result.samples)} samples were answered by the solver instead "
+            f"(`evaluator.refine`): there the surrogate's 95 % band of a K or C term was wider than "
+            f"{100 * tol:g} % of its matrix's largest entry, of ε wider than {GOAL['eccentricity_max']} or of φ "
+            f"wider than {GOAL['attitude_deg_max']:g}°. Every answer in the study is within that band or the "
+            "solver's.",
+            "",
+        ]
     lines += uq_table(result.statistics_table(), best_rmse, spec.confidence)
     lines += [""]
     probs = result.probabilities_table()
