@@ -12,6 +12,8 @@ from typing import Any
 import pandas as pd
 
 _CHUNK = 8
+# From this many rows on, one process loads the compiled kernels too (about 1 s, repaid by ~30 solves).
+_BATCH_ROWS = 32
 
 
 def solve_rows(design: pd.DataFrame, base: Mapping[str, Any], workers: int = 1) -> pd.DataFrame:
@@ -43,6 +45,8 @@ def solve_rows(design: pd.DataFrame, base: Mapping[str, Any], workers: int = 1) 
         # Chunks of a few solves each: one solve takes tens of ms, about what a round trip to a worker costs.
         chunks = [jobs[i : i + _CHUNK] for i in range(0, len(jobs), _CHUNK)]
         results = [r for part in map_chunks(_solve_chunk, [(dict(base), c) for c in chunks], workers) for r in part]
+    elif len(jobs) >= _BATCH_ROWS:
+        results = _solve_chunk(dict(base), jobs)
     else:
         results = [evaluate_sample(solve_sample, base, j, False)[0] for j in jobs]
     rows = [
