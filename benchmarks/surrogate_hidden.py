@@ -123,7 +123,9 @@ def main() -> None:
     if args.refine:
         if not general:
             raise SystemExit("--refine needs a model with error bars (an ensemble)")
-        record["refine"] = refine_study(model, ok, query, [float(t) for t in args.refine.split(",")], args.workers)
+        tolerances = [float(t) for t in args.refine.split(",")]
+        record["refine"] = refine_study(model, ok, query, tolerances, args.workers)
+        band_figure(predicted, errors, tolerances, out / "hidden_refine.png", args.label)
     (out / "hidden.json").write_text(json.dumps(record, indent=2))
     errors.assign(**{k: g[k] for k in g}).to_csv(out / "hidden_point_errors.csv", index=False)
     print(f"\nwrote {out / 'hidden_errors.png'}, {out / 'hidden.json'}")
@@ -154,6 +156,40 @@ def refine_study(model, hidden, query, tolerances: list[float], workers: int) ->
         )
         rows.append({"tolerance": tol, "share_solved": float(solved.mean()), "seconds": seconds, "goal": summary})
     return rows
+
+
+def band_figure(predicted, errors, tolerances: list[float], path: Path, label: str) -> None:
+    """Each hidden point's worst K/C error against its widest stated K/C band (both / the matrix's largest
+    entry): the points right of a tolerance go to the solver under ``--refine``; those above the diagonal
+    had an error wider than their band."""
+    from hydrobearing.names import DAMPING, STIFFNESS
+
+    band = np.zeros(len(predicted))
+    for names in (STIFFNESS, DAMPING):
+        half = Z95 * predicted[[f"{n}_std" for n in names]].to_numpy()
+        band = np.maximum(band, half.max(axis=1) / np.abs(predicted[list(names)].to_numpy()).max(axis=1))
+    worst = np.maximum(errors["k_worst"], errors["c_worst"]).to_numpy()
+    fig, ax = plt.subplots(figsize=(6.4, 5.0), constrained_layout=True)
+    ax.scatter(100 * band, 100 * worst, s=14, color="C0", label=f"{len(worst)} hidden points")
+    lim = (0.8 * 100 * min(band.min(), worst[worst > 0].min()), 1.25 * 100 * max(band.max(), worst.max()))
+    ax.plot(lim, lim, color="0.5", lw=0.8, label="error = stated 95 % band")
+    for k, tol in enumerate(sorted(tolerances)):
+        share = np.mean(band > tol)
+        ax.axvline(
+            100 * tol,
+            color=f"C{k + 1}",
+            ls="--",
+            label=f"K/C band tolerance {100 * tol:g} % ({100 * share:.0f} % of points beyond)",
+        )
+    ax.axhline(100 * metrics.GOAL["coefficient_max"], color="C3", ls=":", label="goal, maximum error")
+    ax.set(xscale="log", yscale="log", xlim=lim, ylim=lim)
+    ax.set_xlabel("widest stated 95 % band of a K or C term / matrix max, %")
+    ax.set_ylabel("worst K or C term error / matrix max, %")
+    ax.set_title(f"{label}: which points the solver answers (--refine)")
+    ax.legend(fontsize=8, loc="upper left")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    print(f"wrote {path}")
 
 
 def data_floor(hidden, predicted, grid: str, base) -> dict:
