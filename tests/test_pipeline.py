@@ -35,6 +35,7 @@ def _shrunk(tmp: Path) -> tuple[Path, Path, Path]:
         .replace('solvers = ["lstsq", "lasso_lars"]', 'solvers = ["lstsq"]')
         .replace("sizes = [100, 300, 600]", "sizes = [20]")
         .replace("max_epochs = 300", "max_epochs = 20")
+        .replace("max_epochs = 700", "max_epochs = 20")
     )
     assert training.count("max_epochs = 20") == 2  # the learning curve's and the ensemble's
     (tmp / "training.toml").write_text(training)
