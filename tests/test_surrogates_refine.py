@@ -151,6 +151,8 @@ def test_cli_refine_tells_which_rows_the_solver_answered(capsys):
     assert "re-solved with the solver" in captured.err
     assert main(["predict", "pretrained", *_flags(q), "--refine", "--tolerance", "0", "--json"]) == 2
     assert "tolerance.coefficient" in capsys.readouterr().err
+    assert main(["predict", "pretrained", *_flags(q), "--tolerance", "0.02"]) == 2
+    assert "apply with --refine only" in capsys.readouterr().err
 
 
 def test_cli_refine_exits_nonzero_when_a_solve_fails(capsys, monkeypatch):

@@ -190,6 +190,8 @@ def _predict(args: argparse.Namespace) -> int:
             )
     if args.output is not None:
         _check_table_path("--output", args.output)
+    if not args.refine and (args.tolerance is not None or args.workers != 1):
+        raise InvalidParameterError("--tolerance and --workers apply with --refine only")
     model = load(args.model, tracking_uri=args.tracking_uri)
     from .general import GeneralSurrogate
 
