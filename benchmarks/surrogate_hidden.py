@@ -162,12 +162,9 @@ def band_figure(predicted, errors, tolerances: list[float], path: Path, label: s
     """Each hidden point's worst K/C error against its widest stated K/C band (both / the matrix's largest
     entry): the points right of a tolerance go to the solver under ``--refine``; those above the diagonal
     had an error wider than their band."""
-    from hydrobearing.names import DAMPING, STIFFNESS
+    from hydrobearing.surrogates.refine import coefficient_band
 
-    band = np.zeros(len(predicted))
-    for names in (STIFFNESS, DAMPING):
-        half = Z95 * predicted[[f"{n}_std" for n in names]].to_numpy()
-        band = np.maximum(band, half.max(axis=1) / np.abs(predicted[list(names)].to_numpy()).max(axis=1))
+    band = coefficient_band(predicted)
     worst = np.maximum(errors["k_worst"], errors["c_worst"]).to_numpy()
     fig, ax = plt.subplots(figsize=(6.4, 5.0), constrained_layout=True)
     ax.scatter(100 * band, 100 * worst, s=14, color="C0", label=f"{len(worst)} hidden points")

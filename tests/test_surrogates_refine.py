@@ -18,7 +18,7 @@ from hydrobearing.errors import ArtifactError, HydrobearingError, InvalidParamet
 from hydrobearing.names import DAMPING, STIFFNESS
 from hydrobearing.surrogates import PRETRAINED, groups, load, pretrained
 from hydrobearing.surrogates.ensemble import Z95
-from hydrobearing.surrogates.refine import Tolerance, band_exceeds, predict_or_solve
+from hydrobearing.surrogates.refine import Tolerance, band_exceeds, coefficient_band, predict_or_solve
 from test_surrogates_general import bearing_query, solve
 
 # The same solver on the same case: the equilibrium is converged to a residual of 1e-8 of the load, so the
@@ -52,8 +52,17 @@ def prediction(**bands) -> pd.DataFrame:
     return pd.DataFrame([row])
 
 
+def _widest_band(predicted: pd.DataFrame) -> np.ndarray:
+    widest = np.zeros(len(predicted))
+    for names in (STIFFNESS, DAMPING):
+        half = Z95 * predicted[[f"{n}_std" for n in names]].to_numpy()
+        widest = np.maximum(widest, half.max(axis=1) / np.abs(predicted[list(names)].to_numpy()).max(axis=1))
+    return widest
+
+
 def test_band_is_judged_against_the_matrix_largest_entry_and_absolutely_for_position():
     tol = Tolerance(coefficient=0.03, eccentricity=0.01, attitude_deg=1.0)
+    assert coefficient_band(prediction(kyy=0.059))[0] == pytest.approx(0.0295)  # half-band / largest entry 2
     assert not band_exceeds(prediction(kyy=0.059, cxx=0.059), tol)[0]  # 0.059 / 2 < 3 %
     assert band_exceeds(prediction(kyy=0.061), tol)[0]  # 0.061 / 2 > 3 %
     assert band_exceeds(prediction(cyx=0.061), tol)[0]
@@ -96,10 +105,7 @@ def test_only_the_rows_whose_band_is_too_wide_are_solved(model):
     q = queries()
     predicted = model.predict(q)
     # A K/C tolerance between the rows' own widest bands: the rows above it are solved, the others kept.
-    widest = np.zeros(len(q))
-    for names in (STIFFNESS, DAMPING):
-        half = Z95 * predicted[[f"{n}_std" for n in names]].to_numpy()
-        widest = np.maximum(widest, half.max(axis=1) / np.abs(predicted[list(names)].to_numpy()).max(axis=1))
+    widest = _widest_band(predicted)
     cut = float(np.median(widest))
     tol = Tolerance(coefficient=cut, eccentricity=1e9, attitude_deg=1e9)
     out = predict_or_solve(model, q, tol)
@@ -171,14 +177,6 @@ def test_cli_refine_exits_nonzero_when_a_solve_fails(capsys, monkeypatch):
 
 
 # ---------------------------------------------------------------------------------------------- UQ
-def _widest_band(predicted: pd.DataFrame) -> np.ndarray:
-    widest = np.zeros(len(predicted))
-    for names in (STIFFNESS, DAMPING):
-        half = Z95 * predicted[[f"{n}_std" for n in names]].to_numpy()
-        widest = np.maximum(widest, half.max(axis=1) / np.abs(predicted[list(names)].to_numpy()).max(axis=1))
-    return widest
-
-
 def test_refined_monte_carlo_takes_the_solver_where_the_band_is_wide(model):
     from pathlib import Path
 

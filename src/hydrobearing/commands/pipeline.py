@@ -94,7 +94,9 @@ def run_demo(
     t0 = time.perf_counter()
     spec = uq.load_spec(uq_spec)
     predictor = surrogates.load(trained.runs[trained.best].model_dir)
-    if spec.evaluator.refine and getattr(predictor, "base_case_", None) is None:
+    from ..surrogates.refine import can_resolve
+
+    if spec.evaluator.refine and not can_resolve(predictor):
         # The spec asks the solver to answer where the surrogate's band is wide; a best surrogate without
         # error bars cannot say where, so the study runs on its answers alone and says so.
         log(f"note: evaluator.refine needs error bars; the best surrogate ({trained.best}) has none: not refined")

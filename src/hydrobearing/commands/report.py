@@ -19,7 +19,8 @@ import numpy as np
 import pandas as pd
 
 from ..plots.units import display
-from ..surrogates.metrics import GOAL, format_goal
+from ..surrogates.metrics import format_goal
+from ..surrogates.refine import as_tolerance
 
 __all__ = ["probability_sentence", "surrogate_table", "uq_table", "write_main_report"]
 
@@ -189,12 +190,12 @@ def write_main_report(
     ]
     n_solved = int(getattr(result.evaluation, "n_solved", 0))
     if n_solved:
-        tol = getattr(spec.evaluator, "tolerance", None) or GOAL["coefficient_max"]
+        tol = as_tolerance(getattr(spec.evaluator, "tolerance", None))
         lines += [
             f"{n_solved} of {len(result.samples)} samples were answered by the solver instead "
             f"(`evaluator.refine`): there the surrogate's 95 % band of a K or C term was wider than "
-            f"{100 * tol:g} % of its matrix's largest entry, of ε wider than {GOAL['eccentricity_max']} or of φ "
-            f"wider than {GOAL['attitude_deg_max']:g}°. Every answer in the study is within that band or the "
+            f"{100 * tol.coefficient:g} % of its matrix's largest entry, of ε wider than {tol.eccentricity:g} or "
+            f"of φ wider than {tol.attitude_deg:g}°. Every answer in the study is within that band or the "
             "solver's.",
             "",
         ]

@@ -257,9 +257,9 @@ def _predict_general(model, args: argparse.Namespace) -> int:
     full = model.complete_query(queries)
     outside = "refuse" if args.refuse_outside else "flag"
     if args.refine:
-        from .refine import SOURCE, Tolerance, predict_or_solve
+        from .refine import SOURCE, as_tolerance, predict_or_solve
 
-        tolerance = Tolerance() if args.tolerance is None else Tolerance(coefficient=args.tolerance)
+        tolerance = as_tolerance(args.tolerance)
         predicted = predict_or_solve(model, full, tolerance, workers=args.workers, outside=outside)
     else:
         predicted = model.predict(full, outside=outside)

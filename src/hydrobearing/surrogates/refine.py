@@ -50,16 +50,38 @@ class Tolerance:
         check_positive("tolerance.attitude_deg", self.attitude_deg, unit="deg")
 
 
+def as_tolerance(value: Tolerance | float | None) -> Tolerance:
+    """A :class:`Tolerance` from what a caller gives: one (as is), a K/C band fraction (ε and φ at the goal),
+    or None (the goal's maximum)."""
+    if isinstance(value, Tolerance):
+        return value
+    return Tolerance() if value is None else Tolerance(coefficient=float(value))
+
+
+def can_resolve(model: Any) -> bool:
+    """Whether ``model`` can have its answers re-solved: it states error bars and keeps its training case."""
+    return isinstance(getattr(model, "base_case_", None), dict)
+
+
+def coefficient_band(predicted: pd.DataFrame) -> np.ndarray:
+    """Per row, the widest 95 % half-band of a K or C term over the largest |entry| of its predicted matrix
+    (fraction; NaN where a band is unknown, inf for a band around an all-zero matrix)."""
+    widest = np.zeros(len(predicted))
+    for names in (STIFFNESS, DAMPING):
+        scale = np.abs(predicted[list(names)].to_numpy(dtype=float)).max(axis=1)
+        half = (Z95 * predicted[[f"{n}_std" for n in names]].to_numpy(dtype=float)).max(axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(scale > 0, half / scale, np.where(half == 0, 0.0, np.inf))
+        ratio = np.where(np.isnan(half) | np.isnan(scale), np.nan, ratio)
+        widest = np.maximum(widest, ratio)  # NaN propagates
+    return widest
+
+
 def band_exceeds(predicted: pd.DataFrame, tolerance: Tolerance | None = None) -> np.ndarray:
     """Bool per row of a general surrogate's prediction: some 95 % band is wider than ``tolerance`` (default
     :class:`Tolerance`, the accuracy goal's maximum)."""
     tolerance = Tolerance() if tolerance is None else tolerance
-    wide = np.zeros(len(predicted), dtype=bool)
-    for names in (STIFFNESS, DAMPING):
-        value = predicted[list(names)].to_numpy(dtype=float)
-        half = Z95 * predicted[[f"{n}_std" for n in names]].to_numpy(dtype=float)
-        scale = np.abs(value).max(axis=1)
-        wide |= ~(half.max(axis=1) <= tolerance.coefficient * scale)  # NaN counts as wide
+    wide = ~(coefficient_band(predicted) <= tolerance.coefficient)  # NaN counts as wide
     wide |= ~(Z95 * predicted["eccentricity_ratio_std"].to_numpy(dtype=float) <= tolerance.eccentricity)
     wide |= ~(Z95 * predicted["attitude_angle_deg_std"].to_numpy(dtype=float) <= tolerance.attitude_deg)
     return wide
@@ -68,7 +90,7 @@ def band_exceeds(predicted: pd.DataFrame, tolerance: Tolerance | None = None) ->
 def predict_or_solve(
     model: Any,
     query: Any,
-    tolerance: Tolerance | None = None,
+    tolerance: Tolerance | float | None = None,
     workers: int = 1,
     outside: str = "flag",
 ) -> pd.DataFrame:
@@ -81,8 +103,8 @@ def predict_or_solve(
     query : DataFrame or mapping
         As for :meth:`GeneralSurrogate.predict` (stator_radius m, clearance m, length m, viscosity Pa·s,
         speed rad/s, load N, preload -, wear_depth m, wear_angle_deg deg; missing ones: the base case).
-    tolerance : Tolerance, optional
-        The widest band kept (default :class:`Tolerance`: the accuracy goal's maximum).
+    tolerance : Tolerance or float, optional
+        The widest band kept (:func:`as_tolerance`; default: the accuracy goal's maximum).
     workers : int
         Processes for the re-solves.
     outside : {"flag", "refuse"}
@@ -98,20 +120,20 @@ def predict_or_solve(
     """
     from .solving import solve_rows
 
-    base = getattr(model, "base_case_", None)
-    if not isinstance(base, dict):
+    if not can_resolve(model):
         raise ArtifactError(
             "this surrogate was saved without its base case (base_case in surrogate.json), so it cannot re-solve "
             "a query; retrain it with this version of hydrobearing"
         )
     workers = check_int("workers", workers, 1)
+    tolerance = as_tolerance(tolerance)
     full = model.complete_query(query)
     predicted = model.predict(full, outside=outside).copy()
     predicted[SOURCE] = "surrogate"
     predicted["reason"] = None
     wide = band_exceeds(predicted, tolerance)
     if wide.any():
-        solved = solve_rows(full.loc[wide].reset_index(drop=True), base, workers)
+        solved = solve_rows(full.loc[wide].reset_index(drop=True), model.base_case_, workers)
         ok = (solved["status"] == "ok").to_numpy()
         rows = predicted.index[wide]
         for name in groups.OUTPUTS:

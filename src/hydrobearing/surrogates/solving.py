@@ -6,6 +6,7 @@ a row's outputs and its ``status`` (``ok`` or the failure) are exactly what a da
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Mapping
 from typing import Any
 
@@ -35,8 +36,6 @@ def solve_rows(design: pd.DataFrame, base: Mapping[str, Any], workers: int = 1) 
         The inputs, the outputs and ``status`` per row, in the order of ``design`` (failures recorded, not
         raised).
     """
-    from ..datasets.evaluate import evaluate_sample, solve_sample
-
     names = [c for c in design.columns if c != "sample_id"]
     jobs = [dict(zip(names, map(float, row), strict=True)) for row in design[names].to_numpy()]
     if workers > 1 and len(jobs) > 1:
@@ -45,10 +44,8 @@ def solve_rows(design: pd.DataFrame, base: Mapping[str, Any], workers: int = 1) 
         # Chunks of a few solves each: one solve takes tens of ms, about what a round trip to a worker costs.
         chunks = [jobs[i : i + _CHUNK] for i in range(0, len(jobs), _CHUNK)]
         results = [r for part in map_chunks(_solve_chunk, [(dict(base), c) for c in chunks], workers) for r in part]
-    elif len(jobs) >= _BATCH_ROWS:
-        results = _solve_chunk(dict(base), jobs)
     else:
-        results = [evaluate_sample(solve_sample, base, j, False)[0] for j in jobs]
+        results = _solve_chunk(dict(base), jobs, compiled=len(jobs) >= _BATCH_ROWS)
     rows = [
         {**({"sample_id": sid} if "sample_id" in design else {}), **j, **r}
         for sid, j, r in zip(design.get("sample_id", range(len(jobs))), jobs, results, strict=True)
@@ -56,10 +53,11 @@ def solve_rows(design: pd.DataFrame, base: Mapping[str, Any], workers: int = 1) 
     return pd.DataFrame(rows, index=design.index)
 
 
-def _solve_chunk(base: dict, jobs: list[dict]) -> list[dict]:
+def _solve_chunk(base: dict, jobs: list[dict], compiled: bool = True) -> list[dict]:
     from ..datasets.evaluate import evaluate_sample, solve_sample
     from ..reynolds import kernels
 
-    # Batch work: the compiled per-iteration loops pay for their loading here (docs/performance.md).
-    with kernels.batch():
+    # Batch work: the compiled per-iteration loops pay for their loading here (docs/performance.md); a few
+    # rows in this process stay on numpy.
+    with kernels.batch() if compiled else contextlib.nullcontext():
         return [evaluate_sample(solve_sample, base, j, False)[0] for j in jobs]

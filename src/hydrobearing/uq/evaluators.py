@@ -125,12 +125,9 @@ class SurrogateEvaluator:
     def _predict(self, batch: pd.DataFrame) -> pd.DataFrame:
         if not self.refine:
             return self.predictor.predict(batch)
-        from ..surrogates.refine import Tolerance, predict_or_solve
+        from ..surrogates.refine import predict_or_solve
 
-        tolerance = self.tolerance
-        if tolerance is None or isinstance(tolerance, (int, float)):
-            tolerance = Tolerance() if tolerance is None else Tolerance(coefficient=float(tolerance))
-        return predict_or_solve(self.predictor, batch, tolerance, workers=self.workers)
+        return predict_or_solve(self.predictor, batch, self.tolerance, workers=self.workers)
 
     @property
     def input_names(self) -> tuple[str, ...]:
@@ -281,7 +278,9 @@ def make_evaluator(
         predictor = surrogates.load(ev.model, tracking_uri=tracking_uri)
     check_base_case(predictor, spec, ev.model)
     allow = ev.allow_outside if allow_outside is None else allow_outside
-    if ev.refine and getattr(predictor, "base_case_", None) is None:
+    from ..surrogates.refine import can_resolve
+
+    if ev.refine and not can_resolve(predictor):
         raise InvalidParameterError(
             f"evaluator.refine needs a surrogate with error bars saved with its training case (an ensemble); "
             f"{ev.model!r} is not one"
