@@ -38,11 +38,11 @@ def solve_rows(design: pd.DataFrame, base: Mapping[str, Any], workers: int = 1) 
     """
     names = [c for c in design.columns if c != "sample_id"]
     jobs = [dict(zip(names, map(float, row), strict=True)) for row in design[names].to_numpy()]
-    if workers > 1 and len(jobs) > 1:
+    # Chunks of a few solves each: one solve takes tens of ms, about what a round trip to a worker costs.
+    chunks = [jobs[i : i + _CHUNK] for i in range(0, len(jobs), _CHUNK)]
+    if workers > 1 and len(chunks) > 1:
         from ..runtime.executor import map_chunks
 
-        # Chunks of a few solves each: one solve takes tens of ms, about what a round trip to a worker costs.
-        chunks = [jobs[i : i + _CHUNK] for i in range(0, len(jobs), _CHUNK)]
         results = [r for part in map_chunks(_solve_chunk, [(dict(base), c) for c in chunks], workers) for r in part]
     else:
         results = _solve_chunk(dict(base), jobs, compiled=len(jobs) >= _BATCH_ROWS)
