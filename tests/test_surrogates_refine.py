@@ -159,6 +159,9 @@ def test_cli_refine_tells_which_rows_the_solver_answered(capsys):
     assert "tolerance.coefficient" in capsys.readouterr().err
     assert main(["predict", "pretrained", *_flags(q), "--tolerance", "0.02"]) == 2
     assert "apply with --refine only" in capsys.readouterr().err
+    # A --workers given without --refine is refused even at its default value, not silently ignored.
+    assert main(["predict", "pretrained", *_flags(q), "--workers", "1"]) == 2
+    assert "apply with --refine only" in capsys.readouterr().err
 
 
 def test_cli_refine_exits_nonzero_when_a_solve_fails(capsys, monkeypatch):

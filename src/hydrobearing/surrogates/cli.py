@@ -84,7 +84,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="with --refine: the widest 95 %% band of a K or C term kept, as a fraction of its matrix's largest "
         "entry (default 0.03)",
     )
-    predict.add_argument("--workers", type=int, default=1, help="processes for the re-solves of --refine (default 1)")
+    predict.add_argument(
+        "--workers", type=int, default=None, help="processes for the re-solves of --refine (default 1)"
+    )
     predict.set_defaults(func=_predict)
 
 
@@ -190,7 +192,7 @@ def _predict(args: argparse.Namespace) -> int:
             )
     if args.output is not None:
         _check_table_path("--output", args.output)
-    if not args.refine and (args.tolerance is not None or args.workers != 1):
+    if not args.refine and (args.tolerance is not None or args.workers is not None):
         raise InvalidParameterError("--tolerance and --workers apply with --refine only")
     model = load(args.model, tracking_uri=args.tracking_uri)
     from .general import GeneralSurrogate
@@ -260,7 +262,8 @@ def _predict_general(model, args: argparse.Namespace) -> int:
         from .refine import SOURCE, as_tolerance, predict_or_solve
 
         tolerance = as_tolerance(args.tolerance)
-        predicted = predict_or_solve(model, full, tolerance, workers=args.workers, outside=outside)
+        workers = 1 if args.workers is None else args.workers
+        predicted = predict_or_solve(model, full, tolerance, workers=workers, outside=outside)
     else:
         predicted = model.predict(full, outside=outside)
     result = pd.concat([extra, full, predicted], axis=1)
