@@ -29,6 +29,8 @@ Layout (every table optional except ``[data]``; see ``training/*.toml``)::
     seed = 0
     workers = 2                        # processes fitting members side by side (same model for any number)
     domain = {sommerfeld = [0.03, 3.0], ...}    # trained domain in the groups (default: the rows' span)
+    short_bearing = true               # two stages: position first, then the short film's K, C as features
+    position_members = 3               # networks of the first stage
 
     [adaptive]                         # ensemble only: rounds of samples where the members disagree most
     rounds = 2
@@ -152,7 +154,7 @@ class AdaptiveConfig:
             )
 
 
-_ENSEMBLE_KEYS = {"members", "seed", "domain", "network", "workers"}
+_ENSEMBLE_KEYS = {"members", "seed", "domain", "network", "workers", "short_bearing", "position_members"}
 #: Surrogate kinds a training config can list: the array surrogates, and the general ensemble.
 CONFIG_KINDS = (*KINDS, "ensemble")
 
@@ -201,6 +203,12 @@ class TrainingConfig:
             check_int("ensemble.seed", self.ensemble["seed"], 0)
         if "workers" in self.ensemble:
             check_int("ensemble.workers", self.ensemble["workers"], 1)
+        if "short_bearing" in self.ensemble and not isinstance(self.ensemble["short_bearing"], bool):
+            raise InvalidParameterError(
+                f"ensemble.short_bearing must be true or false; got {self.ensemble['short_bearing']!r}"
+            )
+        if "position_members" in self.ensemble:
+            check_int("ensemble.position_members", self.ensemble["position_members"], 2)
         if "network" in self.ensemble and not isinstance(self.ensemble["network"], Mapping):
             raise InvalidParameterError(f"ensemble.network must be a table; got {self.ensemble['network']!r}")
         if self.adaptive.rounds and "ensemble" not in self.surrogates:

@@ -7,8 +7,13 @@ case — and so is the answer: ε, φ (deg), K (N/m), C (N·s/m), h_min (m), eac
 calibrated standard uncertainty (± 1.96 ``_std`` is the 95 % band, calibrated on held-out rows), and
 ``outside_domain``: a query whose groups leave the trained domain is flagged (default) or refused.
 
+With ``short_bearing=True`` it learns in two stages: a first ensemble places the journal (ε, φ) from the groups,
+and the answer's networks also see the short-bearing film of the real bore at that place
+(:mod:`.short_bearing`), which carries where the bore's shape turns K and C.
+
 On disk: ``surrogate.json`` (format ``hydrobearing.general-surrogate/1``: domain, defaults, band scales,
-training record) and ``ensemble/`` (the members' JSON and torch weights, loaded ``weights_only``); no pickle.
+training record), ``ensemble/`` (the members' JSON and torch weights, loaded ``weights_only``) and, for the
+two-stage model, ``position/`` (the first stage, the same way); no pickle.
 """
 
 from __future__ import annotations
@@ -22,10 +27,10 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .._checks import check_choice
+from .._checks import check_choice, check_int
 from ..errors import ArtifactError, InvalidParameterError
 from ..names import GROUPS, INPUTS
-from . import _io, groups
+from . import _io, groups, short_bearing
 from .ensemble import Z95, EnsembleRegressor, band_scale, mean_and_spread
 from .validation import check_fitted
 
@@ -131,6 +136,11 @@ class GeneralSurrogate:
         default the training rows' span. Queries outside it are flagged or refused.
     workers : int
         Processes that fit the members side by side (the same model for any number).
+    short_bearing : bool
+        Two stages: ``position_members`` networks (seeds from ``seed + 1000``) learn ε and φ first, and the
+        answer's networks also get the :mod:`.short_bearing` features at the position they predict.
+    position_members : int
+        Networks of the first stage (≥ 2).
     """
 
     def __init__(
@@ -140,12 +150,16 @@ class GeneralSurrogate:
         seed: int = 0,
         domain: Mapping[str, tuple[float, float]] | None = None,
         workers: int = 1,
+        short_bearing: bool = False,
+        position_members: int = 3,
     ) -> None:
         self.members = members
         self.params = params
         self.seed = seed
         self.domain = domain
         self.workers = workers
+        self.short_bearing = short_bearing
+        self.position_members = position_members
 
     # ------------------------------------------------------------------ contract
     @property
@@ -156,6 +170,41 @@ class GeneralSurrogate:
     @property
     def output_names(self) -> tuple[str, ...]:
         return groups.OUTPUTS
+
+    @property
+    def feature_names(self) -> tuple[str, ...]:
+        """The networks' inputs: the groups' features, and the short-bearing ones in the two-stage model."""
+        extra = short_bearing.FEATURES if getattr(self, "position_", None) is not None else ()
+        return (*groups.FEATURES, *extra)
+
+    def _features(self, full: pd.DataFrame) -> np.ndarray:
+        """The answer networks' inputs of a complete query (the first stage places the journal first)."""
+        X = groups.features(full)
+        if getattr(self, "position_", None) is None:
+            return X
+        return _with_short_bearing(X, self.position_.predict_members(X).mean(axis=0))
+
+    def _mean_and_spread(self, X: np.ndarray, full: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+        """Members' mean and spread of each dimensional output, from the groups' features X of a complete query.
+
+        The two-stage model answers ε and φ from its position stage: networks that learn the position alone
+        place it better than the answer networks do (150 hidden points: max |Δε| 0.0041 against 0.0074, max
+        |Δφ| 0.84° against 1.80°, docs/surrogates-general.md).
+        """
+        if self.position_ is None:
+            return mean_and_spread(groups.outputs(self.ensemble_.predict_members(X), full))
+        position = self.position_.predict_members(X)
+        values = groups.outputs(self.ensemble_.predict_members(_with_short_bearing(X, position.mean(axis=0))), full)
+        mean, spread = mean_and_spread(values)
+        mean[:, :2], spread[:, :2] = mean_and_spread(position)
+        return mean, spread
+
+    def mean_and_spread(self, query: Any) -> tuple[np.ndarray, np.ndarray]:
+        """The members' mean and (uncalibrated) standard deviation of each of :data:`~.groups.OUTPUTS`, shape
+        (n, 11) each, in the outputs' units, for a query (completed from :attr:`defaults`)."""
+        check_fitted(self, "ensemble_")
+        full = self.complete_query(query)
+        return self._mean_and_spread(groups.features(full), full)
 
     @property
     def bounds(self) -> dict[str, tuple[float, float]]:
@@ -228,6 +277,17 @@ class GeneralSurrogate:
                     )
             domain.update(asked)
         params = {k: v for k, v in dict(self.params or {}).items() if k not in ("seed", "log_features")}
+        X_val_groups = X_val  # the calibration below starts from the groups alone
+        self.position_ = None
+        if self.short_bearing:
+            # The first stage learns the position alone; its predictions, not the rows' true positions, place
+            # the short film for training too, so that the networks learn from what a query will give them.
+            position = EnsembleRegressor(
+                check_int("position_members", self.position_members, 2), params, self.seed + 1000, self.workers
+            ).fit(X, y[:, :2], X_val, y_val[:, :2], progress=progress)
+            X = _with_short_bearing(X, position.predict_members(X).mean(axis=0))
+            X_val = _with_short_bearing(X_val, position.predict_members(X_val).mean(axis=0))
+            self.position_ = position
         ensemble = EnsembleRegressor(self.members, params, self.seed, self.workers).fit(
             X, y, X_val, y_val, progress=progress
         )
@@ -238,8 +298,7 @@ class GeneralSurrogate:
         self.base_case_ = base
         self.defaults_ = {n: float(np.median(query[n])) for n in groups.QUERY_COLUMNS}
         # Calibrate the spread on the validation rows, in the dimensional outputs.
-        values = groups.outputs(ensemble.predict_members(X_val), query_val)
-        mean, spread = mean_and_spread(values)
+        mean, spread = self._mean_and_spread(X_val_groups, query_val)
         true = np.column_stack([validation[n].to_numpy(dtype=float) for n in groups.OUTPUTS])
         floor = _SPREAD_FLOOR_FRACTION * np.maximum(np.median(np.abs(true), axis=0), 1e-300)
         self.band_scale_ = band_scale(mean - true, spread, floor)
@@ -329,8 +388,7 @@ class GeneralSurrogate:
         flags = self.outside(full)
         if outside == "refuse" and flags.any():
             self._refuse(full, flags)
-        values = groups.outputs(self.ensemble_.predict_members(groups.features(full)), full)
-        mean, spread = mean_and_spread(values)
+        mean, spread = self._mean_and_spread(groups.features(full), full)
         std = self.band_scale_ * np.maximum(spread, self.spread_floor_) / Z95
         data: dict[str, Any] = {name: mean[:, j] for j, name in enumerate(groups.OUTPUTS)}
         data.update({f"{name}_std": std[:, j] for j, name in enumerate(groups.OUTPUTS)})
@@ -338,10 +396,11 @@ class GeneralSurrogate:
         return pd.DataFrame(data, index=full.index)
 
     def predict_members(self, query: Any) -> np.ndarray:
-        """Each member's dimensional outputs, shape (members, n, 11), for a (completed) query."""
+        """Each answer network's dimensional outputs, shape (members, n, 11), for a (completed) query (the
+        two-stage model answers ε and φ from its position stage instead: :meth:`mean_and_spread`)."""
         check_fitted(self, "ensemble_")
         full = self.complete_query(query)
-        return groups.outputs(self.ensemble_.predict_members(groups.features(full)), full)
+        return groups.outputs(self.ensemble_.predict_members(self._features(full)), full)
 
     # ------------------------------------------------------------------ artifacts
     def to_dict(self) -> dict[str, Any]:
@@ -351,7 +410,7 @@ class GeneralSurrogate:
         return {
             "format": FORMAT,
             "kind": "ensemble",
-            "features": list(groups.FEATURES),
+            "features": list(self.feature_names),
             "targets": list(groups.TARGETS),
             "outputs": list(groups.OUTPUTS),
             "query_columns": list(groups.QUERY_COLUMNS),
@@ -363,6 +422,14 @@ class GeneralSurrogate:
             "n_calibration": int(self.n_calibration_),
             "base_case": getattr(self, "base_case_", None),
             "hyperparameters": {"members": int(self.members), "params": dict(self.params or {}), "seed": self.seed},
+            # The short film's settings: a model reads its features back only with the same ones.
+            "short_bearing": None
+            if self.position_ is None
+            else {
+                "position_members": len(self.position_.members_),
+                "softness": short_bearing.SOFTNESS,
+                "n_theta": short_bearing.N_THETA,
+            },
             "hydrobearing_version": __version__,
         }
 
@@ -372,6 +439,8 @@ class GeneralSurrogate:
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
         self.ensemble_.save(directory / "ensemble")
+        if self.position_ is not None:
+            self.position_.save(directory / "position")
         meta = self.to_dict()
         if extra:
             meta["record"] = dict(extra)
@@ -384,14 +453,22 @@ class GeneralSurrogate:
         directory = Path(directory)
         meta = _io.read_json(directory / META, FORMAT)
         try:
+            two_stage = meta.get("short_bearing") is not None
+            if two_stage and meta["short_bearing"] != {
+                "position_members": meta["short_bearing"].get("position_members"),
+                "softness": short_bearing.SOFTNESS,
+                "n_theta": short_bearing.N_THETA,
+            }:
+                raise ArtifactError(f"{directory / META} was written with other short-bearing settings")
+            features = (*groups.FEATURES, *(short_bearing.FEATURES if two_stage else ()))
             if (
-                list(meta["features"]) != list(groups.FEATURES)
+                list(meta["features"]) != list(features)
                 or list(meta["targets"]) != list(groups.TARGETS)
                 or list(meta["outputs"]) != list(groups.OUTPUTS)
             ):
                 raise ArtifactError(f"{directory / META} was written for other features, targets or outputs")
             hyper = meta["hyperparameters"]
-            model = cls(int(hyper["members"]), dict(hyper["params"]), int(hyper["seed"]))
+            model = cls(int(hyper["members"]), dict(hyper["params"]), int(hyper["seed"]), short_bearing=two_stage)
             domain = model._check_domain(meta["domain"])
             defaults = {n: float(meta["defaults"][n]) for n in groups.QUERY_COLUMNS}
             scale = np.asarray(meta["band_scale"], dtype=float)
@@ -401,8 +478,15 @@ class GeneralSurrogate:
         if scale.shape != (len(groups.OUTPUTS),) or floor.shape != scale.shape:
             raise ArtifactError(f"{directory / META}: band_scale and spread_floor need {len(groups.OUTPUTS)} values")
         ensemble = EnsembleRegressor.load(directory / "ensemble")
-        if (ensemble.n_features_in_, ensemble.n_outputs_) != (len(groups.FEATURES), len(groups.TARGETS)):
+        if (ensemble.n_features_in_, ensemble.n_outputs_) != (len(features), len(groups.TARGETS)):
             raise ArtifactError(f"ensemble in {directory} has the wrong shape for the groups")
+        model.position_ = None
+        if two_stage:
+            position = EnsembleRegressor.load(directory / "position")
+            if (position.n_features_in_, position.n_outputs_) != (len(groups.FEATURES), 2):
+                raise ArtifactError(f"position ensemble in {directory} has the wrong shape for the groups")
+            model.position_ = position
+            model.position_members = len(position.members_)
         model.ensemble_ = ensemble
         model.domain_ = domain
         model.defaults_ = defaults
@@ -416,3 +500,9 @@ class GeneralSurrogate:
             raise ArtifactError(f"{directory / META}: base_case must be a table; got {type(base).__name__}")
         model.base_case_ = None if base is None else dict(base)
         return model
+
+
+def _with_short_bearing(X: np.ndarray, position: np.ndarray) -> np.ndarray:
+    """The groups' features X (:data:`~.groups.FEATURES` order) with the short film's at ``position`` (ε, φ deg)."""
+    extra = short_bearing.features(position[:, 0], position[:, 1], np.exp(X[:, 2]), X[:, 3], X[:, 4], X[:, 5])
+    return np.column_stack([X, extra])

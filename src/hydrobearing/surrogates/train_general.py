@@ -65,8 +65,7 @@ def evaluate(model: GeneralSurrogate, rows: pd.DataFrame, base: Mapping[str, Any
 def disagreement(model: GeneralSurrogate, query: pd.DataFrame) -> np.ndarray:
     """Per query row, the members' worst spread: a K or C term's std / the matrix's largest |entry|, or ε's
     std / the goal on ε (so that one unit of score is one unit of the accuracy goal)."""
-    values = model.predict_members(query)
-    mean, spread = values.mean(axis=0), values.std(axis=0, ddof=1)
+    mean, spread = model.mean_and_spread(query)
     out = groups.OUTPUTS
     k = [out.index(n) for n in groups.STIFFNESS]
     c = [out.index(n) for n in groups.DAMPING]
@@ -126,6 +125,8 @@ def train_general(
             int(ens.get("seed", 0)),
             domain,
             workers=int(ens.get("workers", 1)),
+            short_bearing=bool(ens.get("short_bearing", False)),
+            position_members=int(ens.get("position_members", 3)),
         )
 
     def fit(train_rows: pd.DataFrame) -> tuple[GeneralSurrogate, float]:
@@ -138,7 +139,8 @@ def train_general(
         )
         return model, time.perf_counter() - start
 
-    log(f"fitting {int(ens.get('members', 5))} members on {len(parts['train'])} rows")
+    stages = f"{int(ens.get('position_members', 3))} position members, then " if ens.get("short_bearing") else ""
+    log(f"fitting {stages}{int(ens.get('members', 5))} members on {len(parts['train'])} rows")
     train_rows = parts["train"]
     model, fit_seconds = fit(train_rows)
     result = evaluate(model, parts["test"], base)
