@@ -225,7 +225,7 @@ def test_error_bars_cover_fresh_solver_runs(model):
 @pytest.mark.slow
 @pytest.mark.xfail(
     strict=True,
-    reason="the shipped model misses the per-point goal (150 hidden points: p95 2.2 %, max 10 %, max |dphi| 1.75 deg; "
+    reason="the shipped model misses the per-point goal on K and C (150 hidden points: p95 2.0 %, max 12 %; "
     "docs/surrogates-general.md); strict, so this marker must go when a retrained model meets it",
 )
 def test_hidden_points_meet_the_goal_and_the_band(model):
