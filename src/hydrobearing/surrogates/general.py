@@ -188,8 +188,8 @@ class GeneralSurrogate:
         """Members' mean and spread of each dimensional output, from the groups' features X of a complete query.
 
         The two-stage model answers ε and φ from its position stage: networks that learn the position alone
-        place it better than the answer networks do (150 hidden points: max |Δε| 0.0041 against 0.0074, max
-        |Δφ| 0.84° against 1.80°, docs/surrogates-general.md).
+        place it better than the answer networks do (150 hidden points: max |Δε| 0.0041 against 0.0073, max
+        |Δφ| 0.84° against 2.21°, docs/surrogates-general.md).
         """
         if self.position_ is None:
             return mean_and_spread(groups.outputs(self.ensemble_.predict_members(X), full))
