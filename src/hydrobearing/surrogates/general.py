@@ -177,12 +177,13 @@ class GeneralSurrogate:
         extra = short_bearing.FEATURES if getattr(self, "position_", None) is not None else ()
         return (*groups.FEATURES, *extra)
 
-    def _features(self, full: pd.DataFrame) -> np.ndarray:
-        """The answer networks' inputs of a complete query (the first stage places the journal first)."""
-        X = groups.features(full)
-        if getattr(self, "position_", None) is None:
-            return X
-        return _with_short_bearing(X, self.position_.predict_members(X).mean(axis=0))
+    def _stages(self, X: np.ndarray) -> tuple[np.ndarray | None, np.ndarray]:
+        """The position stage's member predictions (None for one stage) and the answer networks' inputs, from
+        the groups' features X: in two stages, the short film at the position's member mean joins them."""
+        if self.position_ is None:
+            return None, X
+        position = self.position_.predict_members(X)
+        return position, _with_short_bearing(X, position.mean(axis=0))
 
     def _mean_and_spread(self, X: np.ndarray, full: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
         """Members' mean and spread of each dimensional output, from the groups' features X of a complete query.
@@ -191,12 +192,10 @@ class GeneralSurrogate:
         place it better than the answer networks do (150 hidden points: max |Δε| 0.0041 against 0.0073, max
         |Δφ| 0.84° against 2.21°, docs/surrogates-general.md).
         """
-        if self.position_ is None:
-            return mean_and_spread(groups.outputs(self.ensemble_.predict_members(X), full))
-        position = self.position_.predict_members(X)
-        values = groups.outputs(self.ensemble_.predict_members(_with_short_bearing(X, position.mean(axis=0))), full)
-        mean, spread = mean_and_spread(values)
-        mean[:, :2], spread[:, :2] = mean_and_spread(position)
+        position, inputs = self._stages(X)
+        mean, spread = mean_and_spread(groups.outputs(self.ensemble_.predict_members(inputs), full))
+        if position is not None:
+            mean[:, :2], spread[:, :2] = mean_and_spread(position)
         return mean, spread
 
     def mean_and_spread(self, query: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -277,19 +276,15 @@ class GeneralSurrogate:
                     )
             domain.update(asked)
         params = {k: v for k, v in dict(self.params or {}).items() if k not in ("seed", "log_features")}
-        X_val_groups = X_val  # the calibration below starts from the groups alone
         self.position_ = None
         if self.short_bearing:
             # The first stage learns the position alone; its predictions, not the rows' true positions, place
             # the short film for training too, so that the networks learn from what a query will give them.
-            position = EnsembleRegressor(
+            self.position_ = EnsembleRegressor(
                 check_int("position_members", self.position_members, 2), params, self.seed + 1000, self.workers
             ).fit(X, y[:, :2], X_val, y_val[:, :2], progress=progress)
-            X = _with_short_bearing(X, position.predict_members(X).mean(axis=0))
-            X_val = _with_short_bearing(X_val, position.predict_members(X_val).mean(axis=0))
-            self.position_ = position
         ensemble = EnsembleRegressor(self.members, params, self.seed, self.workers).fit(
-            X, y, X_val, y_val, progress=progress
+            self._stages(X)[1], y, self._stages(X_val)[1], y_val, progress=progress
         )
         self.ensemble_ = ensemble
         self.domain_ = domain
@@ -298,7 +293,7 @@ class GeneralSurrogate:
         self.base_case_ = base
         self.defaults_ = {n: float(np.median(query[n])) for n in groups.QUERY_COLUMNS}
         # Calibrate the spread on the validation rows, in the dimensional outputs.
-        mean, spread = self._mean_and_spread(X_val_groups, query_val)
+        mean, spread = self._mean_and_spread(X_val, query_val)
         true = np.column_stack([validation[n].to_numpy(dtype=float) for n in groups.OUTPUTS])
         floor = _SPREAD_FLOOR_FRACTION * np.maximum(np.median(np.abs(true), axis=0), 1e-300)
         self.band_scale_ = band_scale(mean - true, spread, floor)
@@ -400,7 +395,7 @@ class GeneralSurrogate:
         two-stage model answers ε and φ from its position stage instead: :meth:`mean_and_spread`)."""
         check_fitted(self, "ensemble_")
         full = self.complete_query(query)
-        return groups.outputs(self.ensemble_.predict_members(self._features(full)), full)
+        return groups.outputs(self.ensemble_.predict_members(self._stages(groups.features(full))[1]), full)
 
     # ------------------------------------------------------------------ artifacts
     def to_dict(self) -> dict[str, Any]:
@@ -453,12 +448,9 @@ class GeneralSurrogate:
         directory = Path(directory)
         meta = _io.read_json(directory / META, FORMAT)
         try:
-            two_stage = meta.get("short_bearing") is not None
-            if two_stage and meta["short_bearing"] != {
-                "position_members": meta["short_bearing"].get("position_members"),
-                "softness": short_bearing.SOFTNESS,
-                "n_theta": short_bearing.N_THETA,
-            }:
+            film = meta.get("short_bearing")
+            two_stage = film is not None
+            if two_stage and (film["softness"], film["n_theta"]) != (short_bearing.SOFTNESS, short_bearing.N_THETA):
                 raise ArtifactError(f"{directory / META} was written with other short-bearing settings")
             features = (*groups.FEATURES, *(short_bearing.FEATURES if two_stage else ()))
             if (

@@ -131,19 +131,21 @@ def targets(outputs: Mapping[str, np.ndarray], query: Mapping[str, np.ndarray]) 
     c_bar = (
         np.column_stack([np.asarray(outputs[n], dtype=float) for n in DAMPING]) * (clearance * speed / load)[:, None]
     )
-    k_norm = np.linalg.norm(k_bar, axis=1)
-    c_norm = np.linalg.norm(c_bar, axis=1)
     return np.column_stack(
         [
             np.asarray(outputs["eccentricity_ratio"], dtype=float),
             np.asarray(outputs["attitude_angle_deg"], dtype=float),
-            np.log(k_norm),
-            k_bar / k_norm[:, None],
-            np.log(c_norm),
-            c_bar / c_norm[:, None],
+            size_and_shape(k_bar),
+            size_and_shape(c_bar),
             np.asarray(outputs["min_film"], dtype=float) / clearance,
         ]
     )
+
+
+def size_and_shape(matrices: np.ndarray) -> np.ndarray:
+    """Rows of 2 × 2 matrices (n, 4: xx, xy, yx, yy) as ln‖M‖_F and M / ‖M‖_F, shape (n, 5)."""
+    norm = np.linalg.norm(matrices, axis=1)
+    return np.column_stack([np.log(norm), matrices / norm[:, None]])
 
 
 def outputs(learned: np.ndarray, query: Mapping[str, np.ndarray]) -> np.ndarray:

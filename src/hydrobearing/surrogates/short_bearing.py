@@ -30,6 +30,7 @@ import numpy as np
 
 from ..geometry.profiles import make_profile
 from ..names import MATRIX_INDEX
+from .groups import size_and_shape
 
 #: Softplus width of the short film's cavitation switch, in units of the film slope ∂H/∂θ.
 SOFTNESS = 0.05
@@ -75,9 +76,10 @@ def _slope(values: np.ndarray) -> np.ndarray:
 def _film_loads(bore: np.ndarray, bore_slope: np.ndarray, x: np.ndarray, y: np.ndarray):
     """The short film's force on the rotor (up to a positive factor, shape (n, 2)) and its derivatives with
     respect to q = (X, Y, Ẋ/ω, Ẏ/ω), shape (n, 2, 4), at rest (Ẋ = Ẏ = 0), analytically: P = S(u) / H³ with
-    u = ∂H/∂θ + 2 ∂H/∂τ and S(u) = δ softplus(−u / δ), so ∂P/∂q = S'(u) ∂u/∂q / H³ − 3 S(u) ∂H/∂q / H⁴."""
+    u = ∂H/∂θ + 2 ∂H/∂τ and S(u) = δ softplus(−u / δ), so ∂P/∂q = S'(u) ∂u/∂q / H³ − 3 S(u) ∂H/∂q / H⁴.
+    The film must be positive (:func:`features` keeps it at :data:`MIN_FILM` or more)."""
     x, y = x[:, None], y[:, None]
-    film = np.maximum(1.0 + bore - x * _COS - y * _SIN, 1e-3)
+    film = 1.0 + bore - x * _COS - y * _SIN
     u = bore_slope + x * _SIN - y * _COS
     switch = SOFTNESS * np.logaddexp(0.0, -u / SOFTNESS)  # S(u)
     gate = -0.5 * (1.0 + np.tanh(-u / (2.0 * SOFTNESS)))  # S'(u) = −sigmoid(−u / δ)
@@ -129,6 +131,5 @@ def _features_at(bore: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
     d = -d_force / size[:, None, None]  # −∂f_i/∂q_k / |f|: K from the position, C from the velocity
     k = np.column_stack([d[:, 0, 0], d[:, 0, 1], d[:, 1, 0], d[:, 1, 1]])  # xx, xy, yx, yy
     c = np.column_stack([d[:, 0, 2], d[:, 0, 3], d[:, 1, 2], d[:, 1, 3]])
-    k_norm, c_norm = np.linalg.norm(k, axis=1), np.linalg.norm(c, axis=1)
     angle = np.degrees(np.arctan2(f0[:, 0], f0[:, 1])) / 30.0
-    return np.column_stack([np.log(k_norm), k / k_norm[:, None], np.log(c_norm), c / c_norm[:, None], angle])
+    return np.column_stack([size_and_shape(k), size_and_shape(c), angle])
