@@ -31,6 +31,7 @@ Layout (every table optional except ``[data]``; see ``training/*.toml``)::
     domain = {sommerfeld = [0.03, 3.0], ...}    # trained domain in the groups (default: the rows' span)
     short_bearing = true               # two stages: position first, then the short film's K, C as features
     position_members = 3               # networks of the first stage
+    galerkin_film = true               # or: learn the correction to the Galerkin film's answer
 
     [adaptive]                         # ensemble only: rounds of samples where the members disagree most
     rounds = 2
@@ -154,7 +155,16 @@ class AdaptiveConfig:
             )
 
 
-_ENSEMBLE_KEYS = {"members", "seed", "domain", "network", "workers", "short_bearing", "position_members"}
+_ENSEMBLE_KEYS = {
+    "members",
+    "seed",
+    "domain",
+    "network",
+    "workers",
+    "short_bearing",
+    "position_members",
+    "galerkin_film",
+}
 #: Surrogate kinds a training config can list: the array surrogates, and the general ensemble.
 CONFIG_KINDS = (*KINDS, "ensemble")
 
@@ -209,6 +219,14 @@ class TrainingConfig:
             )
         if "position_members" in self.ensemble:
             check_int("ensemble.position_members", self.ensemble["position_members"], 2)
+        if "galerkin_film" in self.ensemble and not isinstance(self.ensemble["galerkin_film"], bool):
+            raise InvalidParameterError(
+                f"ensemble.galerkin_film must be true or false; got {self.ensemble['galerkin_film']!r}"
+            )
+        if self.ensemble.get("galerkin_film") and self.ensemble.get("short_bearing"):
+            raise InvalidParameterError(
+                "ensemble.short_bearing and ensemble.galerkin_film are two forms of the model: set one"
+            )
         if "network" in self.ensemble and not isinstance(self.ensemble["network"], Mapping):
             raise InvalidParameterError(f"ensemble.network must be a table; got {self.ensemble['network']!r}")
         if self.adaptive.rounds and "ensemble" not in self.surrogates:

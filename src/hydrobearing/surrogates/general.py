@@ -11,6 +11,10 @@ With ``short_bearing=True`` it learns in two stages: a first ensemble places the
 and the answer's networks also see the short-bearing film of the real bore at that place
 (:mod:`.short_bearing`), which carries where the bore's shape turns K and C.
 
+With ``galerkin_film=True`` (the shipped model) the answer is the Galerkin film's (:mod:`.galerkin`: the
+film's own equilibrium and K, C, about 2 ms a row) plus the networks' correction: they learn the solver's
+targets minus the film's, from the groups and the film's answer.
+
 On disk: ``surrogate.json`` (format ``hydrobearing.general-surrogate/1``: domain, defaults, band scales,
 training record), ``ensemble/`` (the members' JSON and torch weights, loaded ``weights_only``) and, for the
 two-stage model, ``position/`` (the first stage, the same way); no pickle.
@@ -30,7 +34,7 @@ import pandas as pd
 from .._checks import check_choice, check_int
 from ..errors import ArtifactError, InvalidParameterError
 from ..names import GROUPS, INPUTS
-from . import _io, groups, short_bearing
+from . import _io, galerkin, groups, short_bearing
 from .ensemble import Z95, EnsembleRegressor, band_scale, mean_and_spread
 from .validation import check_fitted
 
@@ -141,6 +145,8 @@ class GeneralSurrogate:
         answer's networks also get the :mod:`.short_bearing` features at the position they predict.
     position_members : int
         Networks of the first stage (≥ 2).
+    galerkin_film : bool
+        Learn the correction to the :mod:`.galerkin` film's answer (not with ``short_bearing``).
     """
 
     def __init__(
@@ -152,6 +158,7 @@ class GeneralSurrogate:
         workers: int = 1,
         short_bearing: bool = False,
         position_members: int = 3,
+        galerkin_film: bool = False,
     ) -> None:
         self.members = members
         self.params = params
@@ -160,6 +167,7 @@ class GeneralSurrogate:
         self.workers = workers
         self.short_bearing = short_bearing
         self.position_members = position_members
+        self.galerkin_film = galerkin_film
 
     # ------------------------------------------------------------------ contract
     @property
@@ -173,17 +181,32 @@ class GeneralSurrogate:
 
     @property
     def feature_names(self) -> tuple[str, ...]:
-        """The networks' inputs: the groups' features, and the short-bearing ones in the two-stage model."""
-        extra = short_bearing.FEATURES if getattr(self, "position_", None) is not None else ()
-        return (*groups.FEATURES, *extra)
+        """The networks' inputs: the groups' features, and the short-bearing or Galerkin film's ones."""
+        if getattr(self, "position_", None) is not None:
+            return (*groups.FEATURES, *short_bearing.FEATURES)
+        if getattr(self, "galerkin_", False):
+            return (*groups.FEATURES, *galerkin.FEATURES)
+        return groups.FEATURES
 
-    def _stages(self, X: np.ndarray) -> tuple[np.ndarray | None, np.ndarray]:
-        """The position stage's member predictions (None for one stage) and the answer networks' inputs, from
-        the groups' features X: in two stages, the short film at the position's member mean joins them."""
-        if self.position_ is None:
-            return None, X
-        position = self.position_.predict_members(X)
-        return position, _with_short_bearing(X, position.mean(axis=0))
+    def _stages(self, X: np.ndarray) -> tuple[np.ndarray | None, np.ndarray, np.ndarray | None]:
+        """From the groups' features X: the position stage's member predictions (None but in two stages), the
+        answer networks' inputs, and the base answer their targets are relative to (None but with the
+        Galerkin film: its answer, NaN where it failed). In two stages the short film at the position's member
+        mean joins the inputs; with the Galerkin film, the film's answer."""
+        if self.position_ is not None:
+            position = self.position_.predict_members(X)
+            return position, _with_short_bearing(X, position.mean(axis=0)), None
+        if self.galerkin_:
+            base, _ = galerkin.answer(X)
+            return None, np.column_stack([X, base]), base
+        return None, X, None
+
+    def _members(self, X: np.ndarray) -> tuple[np.ndarray | None, np.ndarray]:
+        """The position stage's member predictions (or None) and the answer networks' learned targets, shape
+        (members, n, 13), the Galerkin film's answer added back where it is the base."""
+        position, inputs, base = self._stages(X)
+        learned = self.ensemble_.predict_members(inputs)
+        return position, learned if base is None else learned + base
 
     def _mean_and_spread(self, X: np.ndarray, full: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
         """Members' mean and spread of each dimensional output, from the groups' features X of a complete query.
@@ -192,8 +215,8 @@ class GeneralSurrogate:
         place it better than the answer networks do (150 hidden points: max |Δε| 0.0041 against 0.0073, max
         |Δφ| 0.84° against 2.21°, docs/surrogates-general.md).
         """
-        position, inputs = self._stages(X)
-        mean, spread = mean_and_spread(groups.outputs(self.ensemble_.predict_members(inputs), full))
+        position, learned = self._members(X)
+        mean, spread = mean_and_spread(groups.outputs(learned, full))
         if position is not None:
             mean[:, :2], spread[:, :2] = mean_and_spread(position)
         return mean, spread
@@ -277,14 +300,31 @@ class GeneralSurrogate:
             domain.update(asked)
         params = {k: v for k, v in dict(self.params or {}).items() if k not in ("seed", "log_features")}
         self.position_ = None
+        self.galerkin_ = bool(self.galerkin_film)
+        if self.galerkin_ and self.short_bearing:
+            raise InvalidParameterError("short_bearing and galerkin_film are two forms of the model: choose one")
+        self.film_failed_ = 0
+        if self.galerkin_:
+            # The film's answer is each row's base; a row whose film fails cannot be learnt relative to it.
+            _, inputs, film = self._stages(X)
+            _, inputs_val, film_val = self._stages(X_val)
+            keep, keep_val = np.isfinite(film).all(axis=1), np.isfinite(film_val).all(axis=1)
+            self.film_failed_ = int((~keep).sum() + (~keep_val).sum())
+            X, X_val = X[keep], X_val[keep_val]
+            y, y_val = y[keep] - film[keep], y_val[keep_val] - film_val[keep_val]
+            inputs, inputs_val = inputs[keep], inputs_val[keep_val]
+            query_val = query_val[keep_val]
+            validation = validation[keep_val]
         if self.short_bearing:
             # The first stage learns the position alone; its predictions, not the rows' true positions, place
             # the short film for training too, so that the networks learn from what a query will give them.
             self.position_ = EnsembleRegressor(
                 check_int("position_members", self.position_members, 2), params, self.seed + 1000, self.workers
             ).fit(X, y[:, :2], X_val, y_val[:, :2], progress=progress)
+        if not self.galerkin_:
+            inputs, inputs_val = self._stages(X)[1], self._stages(X_val)[1]
         ensemble = EnsembleRegressor(self.members, params, self.seed, self.workers).fit(
-            self._stages(X)[1], y, self._stages(X_val)[1], y_val, progress=progress
+            inputs, y, inputs_val, y_val, progress=progress
         )
         self.ensemble_ = ensemble
         self.domain_ = domain
@@ -384,6 +424,14 @@ class GeneralSurrogate:
         if outside == "refuse" and flags.any():
             self._refuse(full, flags)
         mean, spread = self._mean_and_spread(groups.features(full), full)
+        # A row whose Galerkin film failed has no answer (NaN): a query the model cannot represent.
+        failed = ~np.isfinite(mean).all(axis=1)
+        if outside == "refuse" and failed.any():
+            raise InvalidParameterError(
+                f"query row {int(np.flatnonzero(failed)[0])}: the Galerkin film found no equilibrium there "
+                f"({int(failed.sum())} row(s)); pass outside='flag' to get them flagged with NaN outputs"
+            )
+        flags = flags | failed
         std = self.band_scale_ * np.maximum(spread, self.spread_floor_) / Z95
         data: dict[str, Any] = {name: mean[:, j] for j, name in enumerate(groups.OUTPUTS)}
         data.update({f"{name}_std": std[:, j] for j, name in enumerate(groups.OUTPUTS)})
@@ -395,7 +443,7 @@ class GeneralSurrogate:
         two-stage model answers ε and φ from its position stage instead: :meth:`mean_and_spread`)."""
         check_fitted(self, "ensemble_")
         full = self.complete_query(query)
-        return groups.outputs(self.ensemble_.predict_members(self._stages(groups.features(full))[1]), full)
+        return groups.outputs(self._members(groups.features(full))[1], full)
 
     # ------------------------------------------------------------------ artifacts
     def to_dict(self) -> dict[str, Any]:
@@ -425,6 +473,9 @@ class GeneralSurrogate:
                 "softness": short_bearing.SOFTNESS,
                 "n_theta": short_bearing.N_THETA,
             },
+            # The Galerkin film's settings, likewise.
+            "galerkin_film": _galerkin_settings() if self.galerkin_ else None,
+            "film_failed": int(getattr(self, "film_failed_", 0)),
             "hydrobearing_version": __version__,
         }
 
@@ -452,7 +503,13 @@ class GeneralSurrogate:
             two_stage = film is not None
             if two_stage and (film["softness"], film["n_theta"]) != (short_bearing.SOFTNESS, short_bearing.N_THETA):
                 raise ArtifactError(f"{directory / META} was written with other short-bearing settings")
-            features = (*groups.FEATURES, *(short_bearing.FEATURES if two_stage else ()))
+            gf = meta.get("galerkin_film")
+            if gf is not None and dict(gf) != _galerkin_settings():
+                raise ArtifactError(f"{directory / META} was written with other Galerkin film settings")
+            if gf is not None and two_stage:
+                raise ArtifactError(f"{directory / META} names both the short film and the Galerkin film")
+            extra = short_bearing.FEATURES if two_stage else galerkin.FEATURES if gf is not None else ()
+            features = (*groups.FEATURES, *extra)
             if (
                 list(meta["features"]) != list(features)
                 or list(meta["targets"]) != list(groups.TARGETS)
@@ -460,7 +517,13 @@ class GeneralSurrogate:
             ):
                 raise ArtifactError(f"{directory / META} was written for other features, targets or outputs")
             hyper = meta["hyperparameters"]
-            model = cls(int(hyper["members"]), dict(hyper["params"]), int(hyper["seed"]), short_bearing=two_stage)
+            model = cls(
+                int(hyper["members"]),
+                dict(hyper["params"]),
+                int(hyper["seed"]),
+                short_bearing=two_stage,
+                galerkin_film=gf is not None,
+            )
             domain = model._check_domain(meta["domain"])
             defaults = {n: float(meta["defaults"][n]) for n in groups.QUERY_COLUMNS}
             scale = np.asarray(meta["band_scale"], dtype=float)
@@ -473,6 +536,7 @@ class GeneralSurrogate:
         if (ensemble.n_features_in_, ensemble.n_outputs_) != (len(features), len(groups.TARGETS)):
             raise ArtifactError(f"ensemble in {directory} has the wrong shape for the groups")
         model.position_ = None
+        model.galerkin_ = gf is not None
         if two_stage:
             position = EnsembleRegressor.load(directory / "position")
             if (position.n_features_in_, position.n_outputs_) != (len(groups.FEATURES), 2):
@@ -492,6 +556,12 @@ class GeneralSurrogate:
             raise ArtifactError(f"{directory / META}: base_case must be a table; got {type(base).__name__}")
         model.base_case_ = None if base is None else dict(base)
         return model
+
+
+def _galerkin_settings() -> dict[str, Any]:
+    from ..dynamics import galerkin_film
+
+    return {"n_theta": galerkin_film.N_THETA, "smoothing": galerkin_film.SMOOTHING}
 
 
 def _with_short_bearing(X: np.ndarray, position: np.ndarray) -> np.ndarray:

@@ -54,17 +54,23 @@ _COS, _SIN = np.cos(_THETA), np.sin(_THETA)
 
 
 def bore_deviation(
-    clearance_ratio: np.ndarray, preload: np.ndarray, wear_ratio: np.ndarray, wear_angle_deg: np.ndarray
+    clearance_ratio: np.ndarray,
+    preload: np.ndarray,
+    wear_ratio: np.ndarray,
+    wear_angle_deg: np.ndarray,
+    angles: np.ndarray | None = None,
 ) -> np.ndarray:
-    """(R_o(θ) − R_o) / F of each row's elliptical, worn bore at :data:`N_THETA` angles, shape (n, N_THETA).
+    """(R_o(θ) − R_o) / F of each row's elliptical, worn bore, shape (n, len(angles)).
 
-    A plain bore is the elliptical one with m = 0; the wear angle in degrees.
+    A plain bore is the elliptical one with m = 0; the wear angle in degrees; ``angles`` in rad, by default
+    the short film's :data:`N_THETA` quadrature points.
     """
+    angles = _THETA if angles is None else np.asarray(angles, dtype=float)
     rows = []
     for ratio, m, wear, angle in zip(clearance_ratio, preload, wear_ratio, wear_angle_deg, strict=True):
         ratio = float(ratio)
         profile = make_profile("elliptical", 1.0, ratio, float(m), float(wear) * ratio, math.radians(angle))
-        rows.append(profile.deviation(_THETA, 0.0) / ratio)
+        rows.append(profile.deviation(angles, 0.0) / ratio)
     return np.asarray(rows)
 
 

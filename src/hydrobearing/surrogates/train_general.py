@@ -127,6 +127,7 @@ def train_general(
             workers=int(ens.get("workers", 1)),
             short_bearing=bool(ens.get("short_bearing", False)),
             position_members=int(ens.get("position_members", 3)),
+            galerkin_film=bool(ens.get("galerkin_film", False)),
         )
 
     def fit(train_rows: pd.DataFrame) -> tuple[GeneralSurrogate, float]:

@@ -1,0 +1,145 @@
+"""The general surrogate as a correction to the Galerkin film's answer (surrogates/galerkin.py).
+
+The film itself is checked against independent references in test_galerkin_film.py; here: that the features
+are the film's equilibrium in the targets' form, that a row whose film fails is never answered silently, and
+the model's training, artifact and configuration.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hydrobearing.dynamics import galerkin_film
+from hydrobearing.errors import ArtifactError, InvalidParameterError
+from hydrobearing.surrogates import galerkin, groups
+from hydrobearing.surrogates.short_bearing import bore_deviation
+
+
+def features(s, ld, ratio, m, wear, angle) -> np.ndarray:
+    return np.array([[np.log(s), ld, np.log(ratio), m, wear, angle]])
+
+
+def test_answer_is_the_film_equilibrium_in_target_form():
+    x = features(0.4, 0.6, 1.5e-3, 0.3, 0.2, 15.0)
+    answer, ok = galerkin.answer(x)
+    bore = bore_deviation(
+        np.array([1.5e-3]), np.array([0.3]), np.array([0.2]), np.array([15.0]), galerkin_film.bore_angles()
+    )
+    eq = galerkin_film.equilibrium(bore, np.array([0.6]), np.array([0.4]))
+    assert ok.all() and answer.shape == (1, len(groups.TARGETS)) == (1, len(galerkin.FEATURES))
+    assert answer[0, 0] == pytest.approx(eq.eccentricity_ratio[0])
+    assert answer[0, 1] == pytest.approx(eq.attitude_angle_deg[0])
+    np.testing.assert_allclose(answer[0, 2:7], groups.size_and_shape(eq.stiffness)[0])
+    np.testing.assert_allclose(answer[0, 7:12], groups.size_and_shape(eq.damping)[0])
+    assert answer[0, 12] == pytest.approx(eq.min_film[0])
+
+
+def test_a_failed_film_gives_nan_rows_not_numbers(monkeypatch):
+    def fail(*args, **kwargs):
+        raise ArithmeticError("the film's cavitation boundary did not settle")
+
+    monkeypatch.setattr(galerkin_film, "equilibrium", fail)
+    answer, ok = galerkin.answer(np.vstack([features(0.4, 0.6, 1e-3, 0, 0, 0)] * 3))
+    assert not ok.any() and np.isnan(answer).all()
+
+
+# ---------------------------------------------------------------------------------------------- the model
+@pytest.fixture(scope="module")
+def corrected(tmp_path_factory):
+    """``hydrobearing train`` with ``galerkin_film = true`` on a tiny general dataset (32 x 8 grid)."""
+    from pathlib import Path
+
+    from hydrobearing import datasets
+    from hydrobearing.fileio.toml import read_toml
+    from hydrobearing.surrogates.config import config_from_dict
+    from hydrobearing.surrogates.train_general import train_general
+
+    tmp = tmp_path_factory.mktemp("galerkin")
+    data = read_toml(Path(__file__).resolve().parents[1] / "datasets" / "general.toml", "dataset spec")
+    data["base"]["grid"] = {"n_theta": 32, "n_z": 8}
+    data["design"].update(samples=40, seed=5)
+    datasets.generate(datasets.load_spec(data), tmp / "data", workers=1, progress=False)
+    config = config_from_dict(
+        {
+            "name": "tiny",
+            "surrogates": ["ensemble"],
+            "output_dir": str(tmp / "models"),
+            "data": {"dataset": str(tmp / "data")},
+            "split": {"validation": 0.25, "test": 0.25, "seed": 0},
+            "ensemble": {"members": 2, "seed": 0, "galerkin_film": True},
+            "nn": {"hidden_layers": [8], "max_epochs": 3, "patience": 2, "optimizer": "lbfgs", "device": "cpu"},
+        }
+    )
+    result = train_general(config, datasets.load(tmp / "data"), tmp / "models", log=lambda m: None)
+    return result["model"]
+
+
+def test_corrected_model_round_trips(tmp_path, corrected):
+    import pandas as pd
+
+    from hydrobearing.surrogates import load
+
+    assert corrected.feature_names == (*groups.FEATURES, *galerkin.FEATURES)
+    again = load(corrected.save(tmp_path / "m"))
+    q = {"load": np.array([500.0, 2000.0]), "preload": np.array([0.2, 0.6])}
+    pd.testing.assert_frame_equal(corrected.predict(q), again.predict(q))
+    assert not (tmp_path / "m" / "position").exists()
+
+
+def test_the_networks_learn_the_correction_to_the_film(corrected):
+    """The answer is the film's plus the networks' output: with the networks' output forced to zero the
+    answer is the film's own."""
+    q = corrected.complete_query({"load": np.array([800.0]), "preload": np.array([0.3])})
+    x = groups.features(q)
+    film, _ = galerkin.answer(x)
+
+    class Zero:
+        def predict_members(self, inputs):
+            return np.zeros((2, len(inputs), len(groups.TARGETS)))
+
+    real = corrected.ensemble_
+    try:
+        corrected.ensemble_ = Zero()
+        mean, _ = corrected.mean_and_spread(q)
+    finally:
+        corrected.ensemble_ = real
+    np.testing.assert_allclose(mean, groups.outputs(film[None], q)[0])
+
+
+def test_a_row_whose_film_fails_is_flagged_with_nan_outputs(corrected, monkeypatch):
+    q = {"load": np.full(2, corrected.defaults["load"])}  # inside the tiny model's domain
+    real = galerkin.answer
+
+    def second_fails(x):
+        answer, ok = real(x)
+        answer[1], ok[1] = np.nan, False
+        return answer, ok
+
+    monkeypatch.setattr(galerkin, "answer", second_fails)
+    out = corrected.predict(q)
+    assert out["outside_domain"].tolist() == [False, True]
+    assert np.isnan(out.loc[1, list(groups.OUTPUTS)].to_numpy(float)).all()
+    assert np.isfinite(out.loc[0, list(groups.OUTPUTS)].to_numpy(float)).all()
+    with pytest.raises(InvalidParameterError, match="query row 1: the Galerkin film found no equilibrium"):
+        corrected.predict(q, outside="refuse")
+
+
+def test_corrected_model_with_other_film_settings_is_refused(tmp_path, corrected, monkeypatch):
+    from hydrobearing.surrogates import load
+
+    path = corrected.save(tmp_path / "m")
+    monkeypatch.setattr(galerkin_film, "SMOOTHING", 0.5)
+    with pytest.raises(ArtifactError, match="other Galerkin film settings"):
+        load(path)
+
+
+def test_config_checks_the_galerkin_key():
+    from hydrobearing.surrogates.config import config_from_dict
+
+    base = {"name": "x", "surrogates": ["ensemble"], "data": {"dataset": "d"}}
+    assert config_from_dict({**base, "ensemble": {"galerkin_film": True}}).ensemble["galerkin_film"] is True
+    with pytest.raises(InvalidParameterError, match=r"ensemble\.galerkin_film must be true or false"):
+        config_from_dict({**base, "ensemble": {"galerkin_film": 1}})
+    with pytest.raises(InvalidParameterError, match="two forms of the model"):
+        config_from_dict({**base, "ensemble": {"galerkin_film": True, "short_bearing": True}})
