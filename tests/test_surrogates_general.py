@@ -222,14 +222,10 @@ def test_error_bars_cover_fresh_solver_runs(model):
     assert share >= FAST_COVERAGE, summary
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="the shipped model misses the per-point goal on K and C (150 hidden points: p95 2.0 %, max 12 %; "
-    "docs/surrogates-general.md); strict, so this marker must go when a retrained model meets it",
-)
 def test_hidden_points_meet_the_goal_and_the_band(model):
-    # 40 fresh points on a finer grid than the training data (160 x 40): the per-point goal and 90 % coverage.
+    """40 fresh points on a finer grid than the training data (160 x 40): the per-point goal and 90 % coverage.
+    The shipped model meets both here (it failed this with its predecessors); on the 150 points of
+    benchmarks/surrogate_hidden.py two exceed the 3 % maximum (4.4 % and 3.5 %, docs/surrogates-general.md)."""
     summary, share = score(model, hidden_points(40, seed=202), 160, 40)
     assert share >= GOAL_COVERAGE
     assert summary["meets_goal"], metrics.format_goal(summary)
