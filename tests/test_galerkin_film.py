@@ -65,7 +65,7 @@ def test_smoothing_is_a_regularization_of_the_reynolds_condition():
     assert 0.005 < sharp.eccentricity_ratio[0] - smooth.eccentricity_ratio[0] < 0.03
 
 
-def _solver(ld, s, m, wear, angle):
+def _solver(ld, s, m, wear, angle, cavitation="reynolds"):
     from hydrobearing.case import solve_case
 
     radius, clearance, viscosity, speed = 0.05, 5e-5, 0.05, 300.0
@@ -84,7 +84,7 @@ def _solver(ld, s, m, wear, angle):
         "fluid": {"viscosity": viscosity},
         "operation": {"speed": speed, "load": load},
         "grid": {"n_theta": 128, "n_z": 32},
-        "model": {"film": "curved", "cavitation": "reynolds"},
+        "model": {"film": "curved", "cavitation": cavitation},
     }
     row = solve_case(case).to_row()
     k = np.array([row[f"k{ij}"] for ij in ("xx", "xy", "yx", "yy")]) * clearance / load
@@ -112,6 +112,27 @@ def test_close_to_the_two_dimensional_solver(ld, s, m, wear, angle, k_tol, c_tol
     assert eq.attitude_angle_deg[0] == pytest.approx(phi, abs=0.5)
     assert np.abs(eq.stiffness[0] - k).max() < k_tol * np.abs(k).max()
     assert np.abs(eq.damping[0] - c).max() < c_tol * np.abs(c).max()
+
+
+@pytest.mark.parametrize(
+    ("ld", "s", "m", "wear", "angle", "tol"),
+    [
+        (0.667, 0.3, 0.0, 0.0, 10.0, 0.015),  # measured on 96 x 24: K 0.4 %, C 0.7 %
+        (0.667, 3.4, 0.18, 0.46, 10.0, 0.015),  # light load, deep wear: 0.5 %, 0.4 %
+        (0.667, 1.0, 0.4, 0.2, 10.0, 0.04),  # 2.0 %, 1.3 %
+    ],
+)
+def test_gumbel_film_is_close_to_the_gumbel_solver(ld, s, m, wear, angle, tol):
+    """With Gumbel cavitation (the full film, its negative pressure dropped) the film follows the solver's
+    ``gumbel`` model, on the main job's bearing geometry (L/D 0.667, wear at 10°): ε within 0.005, φ within
+    1°, K and C within the stated share of the matrix maximum; the Reynolds film would miss it by 6–42 %."""
+    eps, phi, k, c = _solver(ld, s, m, wear, angle, "gumbel")
+    eq = galerkin_film.equilibrium(bore(m, wear, angle), np.array([ld]), np.array([s]), cavitation="gumbel")
+    assert eq.converged.all()
+    assert eq.eccentricity_ratio[0] == pytest.approx(eps, abs=5e-3)
+    assert eq.attitude_angle_deg[0] == pytest.approx(phi, abs=1.0)
+    assert np.abs(eq.stiffness[0] - k).max() < tol * np.abs(k).max()
+    assert np.abs(eq.damping[0] - c).max() < tol * np.abs(c).max()
 
 
 @pytest.mark.parametrize("smoothing", [None, galerkin_film.SMOOTHING])
@@ -174,3 +195,5 @@ def test_bad_shapes_are_refused():
         galerkin_film.equilibrium(np.zeros((1, 10)), np.array([0.5]), np.array([0.2]))
     with pytest.raises(InvalidParameterError, match="must be > 0"):
         galerkin_film.equilibrium(bore(), np.array([0.0]), np.array([0.2]))
+    with pytest.raises(InvalidParameterError, match="cavitation must be one of"):
+        galerkin_film.equilibrium(bore(), np.array([0.5]), np.array([0.2]), cavitation="elrod")

@@ -111,8 +111,8 @@ def test_a_row_whose_film_fails_is_flagged_with_nan_outputs(corrected, monkeypat
     q = {"load": np.full(2, corrected.defaults["load"])}  # inside the tiny model's domain
     real = galerkin.answer
 
-    def second_fails(x):
-        answer, ok = real(x)
+    def second_fails(x, cavitation="reynolds"):
+        answer, ok = real(x, cavitation)
         answer[1], ok[1] = np.nan, False
         return answer, ok
 

@@ -7,4 +7,5 @@ Module map:
 - ``stability``    Lund's rigid-rotor threshold, k_xx − k_xy
 - ``sweep_table`` :class:`SweepTable`, the results against a swept parameter (speed, preload, wear)
 - ``analytic``     closed-form references (short and long bearing) used for starts and tests
+- ``galerkin_film`` a fast approximate film (one axial Galerkin term, batched): the general surrogate's base
 """

@@ -52,6 +52,8 @@ N_THETA = 360
 BORE_SAMPLES = 2 * N_THETA
 #: Width of the smoothed complementarity, in units of the film slope ∂θH.
 SMOOTHING = 0.2
+#: Cavitation models of the film (the solver's names).
+CAVITATION = ("reynolds", "gumbel")
 #: Thinnest film allowed while iterating, / F: a Newton step that would go further is pulled back.
 MIN_FILM = 0.02
 #: Relative force residual at which the equilibrium is converged (on the finest grid).
@@ -216,13 +218,17 @@ def _smoothed(film, film_half, alpha, step, p, smoothing, limit=_SMOOTH_STEPS):
     raise ArithmeticError("the smoothed film did not converge")
 
 
-def _loads(grid: _Grid, bore, x, y, alpha, free, smoothing, start=None):
+def _loads(grid: _Grid, bore, x, y, alpha, free, smoothing, start=None, gumbel=False):
     """Force −∮ P (cos, sin) dθ (n, 2), its derivatives (n, 2, 4) with respect to (X, Y, Ẋ/ωF, Ẏ/ωF), h_min / F,
     the sharp film's active set and P (the next call's warm starts: ``free``, and ``start`` when smoothed)."""
     film = 1.0 + bore[:, grid.nodes] - x[:, None] * grid.cos - y[:, None] * grid.sin
     film_half = 1.0 + bore[:, grid.half] - x[:, None] * grid.cos_half - y[:, None] * grid.sin_half
     step = grid.step
-    if smoothing is None:
+    if gumbel:  # the full film's pressure, its negative part dropped afterwards (below)
+        free = np.ones(film.shape, dtype=bool)
+        p = _cyclic_solve(*_operator(film, film_half, alpha, step), _source(film_half, step)[..., None])[..., 0]
+        wa, wb = np.zeros_like(p), np.ones_like(p)
+    elif smoothing is None:
         p, free = _sharp(film, film_half, alpha, step, free)
         wa, wb = np.where(free, 0.0, 1.0), free.astype(float)  # identity rows where cavitated
     else:
@@ -247,6 +253,9 @@ def _loads(grid: _Grid, bore, x, y, alpha, free, smoothing, start=None):
         rhs.append(wb * np.broadcast_to(2.0 * trig * step * step, p.shape))
     lower, diag, upper = _operator(film, film_half, alpha, step)
     dp = _cyclic_solve(wb * lower, wb * diag + wa, wb * upper, np.stack(rhs, axis=2))
+    if gumbel:  # only the positive pressure carries (Gumbel): the force and its derivative over P > 0
+        positive = p > 0.0
+        p, dp = np.where(positive, p, 0.0), np.where(positive[..., None], dp, 0.0)
     force = -step * np.stack([p @ grid.cos, p @ grid.sin], axis=1)
     d_force = -step * np.stack([np.einsum("nik,i->nk", dp, grid.cos), np.einsum("nik,i->nk", dp, grid.sin)], axis=1)
     return force, d_force, film.min(axis=1), free, p
@@ -266,6 +275,7 @@ def equilibrium(
     length_to_diameter: np.ndarray,
     sommerfeld: np.ndarray,
     smoothing: float | None = SMOOTHING,
+    cavitation: str = "reynolds",
 ) -> FilmEquilibrium:
     """The film's equilibrium and its K̄, C̄ for n bearings under a downward load.
 
@@ -279,6 +289,9 @@ def equilibrium(
         S = μ ω L R³ / (π W F²) > 0.
     smoothing : float or None
         Width of the smoothed complementarity (film-slope units); None: the sharp Reynolds condition.
+    cavitation : {"reynolds", "gumbel"}
+        Reynolds (Swift–Stieber) complementarity, or Gumbel's: the full film solved and its negative pressure
+        dropped (the solver's ``gumbel`` model; no smoothing: its K and C have no steps to smooth).
     """
     bore = np.asarray(bore, dtype=float)
     ld = np.asarray(length_to_diameter, dtype=float)
@@ -287,6 +300,10 @@ def equilibrium(
         raise InvalidParameterError(f"need bore (n, {BORE_SAMPLES}), length_to_diameter (n,), sommerfeld (n,)")
     if not (np.all(ld > 0) and np.all(s > 0) and np.all(np.isfinite(bore))):
         raise InvalidParameterError("length_to_diameter and sommerfeld must be > 0 and the bore finite")
+    if cavitation not in CAVITATION:
+        raise InvalidParameterError(f"cavitation must be one of {list(CAVITATION)}; got {cavitation!r}")
+    gumbel = cavitation == "gumbel"
+    smoothing = None if gumbel else smoothing
     alpha = 2.5 / ld**2
     target = np.column_stack([np.zeros_like(s), 1.0 / (5.0 * math.pi * s)])
     angles = bore_angles()
@@ -303,7 +320,7 @@ def equilibrium(
         tolerance = TOLERANCE if k == len(stages) - 1 else _COARSE_TOLERANCE
         p = None
         for steps in range(1, _NEWTON_STEPS + 1):
-            force, d_force, min_film, free, p = _loads(grid, bore, x, y, alpha, free, smooth, p)
+            force, d_force, min_film, free, p = _loads(grid, bore, x, y, alpha, free, smooth, p, gumbel)
             residual = force - target
             done = np.linalg.norm(residual, axis=1) < tolerance * target[:, 1]
             if done.all() or steps == _NEWTON_STEPS:
@@ -328,7 +345,12 @@ def equilibrium(
 
 
 def loads(
-    bore: np.ndarray, length_to_diameter: np.ndarray, x: np.ndarray, y: np.ndarray, smoothing: float | None = SMOOTHING
+    bore: np.ndarray,
+    length_to_diameter: np.ndarray,
+    x: np.ndarray,
+    y: np.ndarray,
+    smoothing: float | None = SMOOTHING,
+    cavitation: str = "reynolds",
 ) -> tuple[np.ndarray, np.ndarray]:
     """The film's force and its derivatives at given positions (no equilibrium), on the finest grid.
 
@@ -338,6 +360,13 @@ def loads(
     bore = np.asarray(bore, dtype=float)
     ld = np.asarray(length_to_diameter, dtype=float)
     force, d_force, _, _, _ = _loads(
-        _GRIDS[-1], bore, np.asarray(x, float), np.asarray(y, float), 2.5 / ld**2, None, smoothing
+        _GRIDS[-1],
+        bore,
+        np.asarray(x, float),
+        np.asarray(y, float),
+        2.5 / ld**2,
+        None,
+        None if cavitation == "gumbel" else smoothing,
+        gumbel=cavitation == "gumbel",
     )
     return force, d_force

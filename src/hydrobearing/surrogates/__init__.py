@@ -3,7 +3,9 @@
 Modules: :mod:`.scaling` (input box, standardization, dimensionless groups), :mod:`.nn` and :mod:`.pce`
 (array regressors with the scikit-learn contract), :mod:`.base` (:class:`BearingSurrogate`, the one
 interface above them), :mod:`.metrics`, :mod:`.plots`, :mod:`.config` (TOML), :mod:`.train` (the training
-job with MLflow tracking), :mod:`.pyfunc` (the MLflow model), :mod:`.synthetic` (closed-form test data).
+job with MLflow tracking), :mod:`.pyfunc` (the MLflow model), :mod:`.synthetic` (closed-form test data);
+the general surrogate: :mod:`.groups`, :mod:`.general`, :mod:`.galerkin` (its base answer, the Galerkin
+film's), :mod:`.short_bearing` (the two-stage form's features), :mod:`.refine`.
 
 Query a trained surrogate::
 

@@ -33,11 +33,12 @@ FEATURES = (
 _CHUNK = 512  # rows per batched film solve (memory: a few MB a row of work arrays)
 
 
-def answer(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def answer(X: np.ndarray, cavitation: str = "reynolds") -> tuple[np.ndarray, np.ndarray]:
     """The film's answer in :data:`~.groups.TARGETS` form, shape (n, 13), and whether it converged (n,).
 
-    ``X`` are the groups' features (:data:`~.groups.FEATURES`: ln S, L/D, ln F/R, m, d0/F, γ deg).
-    Rows whose film did not converge hold NaN.
+    ``X`` are the groups' features (:data:`~.groups.FEATURES`: ln S, L/D, ln F/R, m, d0/F, γ deg);
+    ``cavitation`` the data's model (:data:`~hydrobearing.dynamics.galerkin_film.CAVITATION`). Rows whose film
+    did not converge hold NaN.
     """
     X = np.asarray(X, dtype=float)
     out = np.full((len(X), len(FEATURES)), np.nan)
@@ -48,12 +49,12 @@ def answer(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         x = X[part]
         bore = bore_deviation(np.exp(x[:, 2]), x[:, 3], x[:, 4], x[:, 5], angles)
         try:
-            eq = galerkin_film.equilibrium(bore, x[:, 1], np.exp(x[:, 0]))
+            eq = galerkin_film.equilibrium(bore, x[:, 1], np.exp(x[:, 0]), cavitation=cavitation)
         except (ArithmeticError, np.linalg.LinAlgError):  # a film that fails fails its whole chunk: row by row
             eq = None
         if eq is None:
             for i in range(part.start, min(part.stop, len(X))):
-                single, ok = answer_one(X[i])
+                single, ok = answer_one(X[i], cavitation)
                 out[i], converged[i] = single, ok
             continue
         rows = np.column_stack(
@@ -71,11 +72,11 @@ def answer(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return out, converged
 
 
-def answer_one(x: np.ndarray) -> tuple[np.ndarray, bool]:
+def answer_one(x: np.ndarray, cavitation: str = "reynolds") -> tuple[np.ndarray, bool]:
     """:func:`answer` of one row of features; (NaN row, False) where its film fails."""
     bore = bore_deviation(np.exp(x[2:3]), x[3:4], x[4:5], x[5:6], galerkin_film.bore_angles())
     try:
-        eq = galerkin_film.equilibrium(bore, x[1:2], np.exp(x[0:1]))
+        eq = galerkin_film.equilibrium(bore, x[1:2], np.exp(x[0:1]), cavitation=cavitation)
     except (ArithmeticError, np.linalg.LinAlgError):
         return np.full(len(FEATURES), math.nan), False
     row = np.concatenate(

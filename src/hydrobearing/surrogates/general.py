@@ -16,8 +16,8 @@ film's own equilibrium and K, C, about 2 ms a row) plus the networks' correction
 targets minus the film's, from the groups and the film's answer.
 
 On disk: ``surrogate.json`` (format ``hydrobearing.general-surrogate/1``: domain, defaults, band scales,
-training record), ``ensemble/`` (the members' JSON and torch weights, loaded ``weights_only``) and, for the
-two-stage model, ``position/`` (the first stage, the same way); no pickle.
+training record, the film's settings), ``ensemble/`` (the members' JSON and torch weights, loaded
+``weights_only``) and, for the two-stage model, ``position/`` (the first stage, the same way); no pickle.
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ import numpy as np
 import pandas as pd
 
 from .._checks import check_choice, check_int
+from ..dynamics import galerkin_film
 from ..errors import ArtifactError, InvalidParameterError
 from ..names import GROUPS, INPUTS
 from . import _io, galerkin, groups, short_bearing
@@ -197,7 +198,7 @@ class GeneralSurrogate:
             position = self.position_.predict_members(X)
             return position, _with_short_bearing(X, position.mean(axis=0)), None
         if self.galerkin_:
-            base, _ = galerkin.answer(X)
+            base, _ = galerkin.answer(X, self.galerkin_cavitation_)
             return None, np.column_stack([X, base]), base
         return None, X, None
 
@@ -304,6 +305,12 @@ class GeneralSurrogate:
         if self.galerkin_ and self.short_bearing:
             raise InvalidParameterError("short_bearing and galerkin_film are two forms of the model: choose one")
         self.film_failed_ = 0
+        self.galerkin_cavitation_ = _data_cavitation(base)
+        if self.galerkin_ and self.galerkin_cavitation_ not in galerkin_film.CAVITATION:
+            raise InvalidParameterError(
+                f"galerkin_film models {list(galerkin_film.CAVITATION)} cavitation; the rows were solved with "
+                f"{self.galerkin_cavitation_!r}"
+            )
         if self.galerkin_:
             # The film's answer is each row's base; a row whose film fails cannot be learnt relative to it.
             _, inputs, film = self._stages(X)
@@ -474,7 +481,7 @@ class GeneralSurrogate:
                 "n_theta": short_bearing.N_THETA,
             },
             # The Galerkin film's settings, likewise.
-            "galerkin_film": _galerkin_settings() if self.galerkin_ else None,
+            "galerkin_film": _galerkin_settings(self.galerkin_cavitation_) if self.galerkin_ else None,
             "film_failed": int(getattr(self, "film_failed_", 0)),
             "hydrobearing_version": __version__,
         }
@@ -504,7 +511,8 @@ class GeneralSurrogate:
             if two_stage and (film["softness"], film["n_theta"]) != (short_bearing.SOFTNESS, short_bearing.N_THETA):
                 raise ArtifactError(f"{directory / META} was written with other short-bearing settings")
             gf = meta.get("galerkin_film")
-            if gf is not None and dict(gf) != _galerkin_settings():
+            cavitation = None if gf is None else dict(gf).get("cavitation")
+            if gf is not None and dict(gf) != _galerkin_settings(cavitation):
                 raise ArtifactError(f"{directory / META} was written with other Galerkin film settings")
             if gf is not None and two_stage:
                 raise ArtifactError(f"{directory / META} names both the short film and the Galerkin film")
@@ -537,6 +545,7 @@ class GeneralSurrogate:
             raise ArtifactError(f"ensemble in {directory} has the wrong shape for the groups")
         model.position_ = None
         model.galerkin_ = gf is not None
+        model.galerkin_cavitation_ = cavitation
         if two_stage:
             position = EnsembleRegressor.load(directory / "position")
             if (position.n_features_in_, position.n_outputs_) != (len(groups.FEATURES), 2):
@@ -558,10 +567,17 @@ class GeneralSurrogate:
         return model
 
 
-def _galerkin_settings() -> dict[str, Any]:
-    from ..dynamics import galerkin_film
+def _galerkin_settings(cavitation: str | None) -> dict[str, Any]:
+    """The film's settings an artifact is read back with (the smoothing is Reynolds cavitation's only)."""
+    smoothing = galerkin_film.SMOOTHING if cavitation == "reynolds" else None
+    return {"n_theta": galerkin_film.N_THETA, "smoothing": smoothing, "cavitation": cavitation}
 
-    return {"n_theta": galerkin_film.N_THETA, "smoothing": galerkin_film.SMOOTHING}
+
+def _data_cavitation(base: Mapping[str, Any]) -> str:
+    """The cavitation model the rows were solved with (the base case's, else the solver's default)."""
+    from ..reynolds.cavitation import DEFAULT_CAVITATION
+
+    return str(dict(base.get("model") or {}).get("cavitation", DEFAULT_CAVITATION))
 
 
 def _with_short_bearing(X: np.ndarray, position: np.ndarray) -> np.ndarray:
