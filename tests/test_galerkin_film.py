@@ -66,29 +66,22 @@ def test_smoothing_is_a_regularization_of_the_reynolds_condition():
 
 
 def _solver(ld, s, m, wear, angle, cavitation="reynolds"):
+    """The 2D solver's ε, φ, K̄ and C̄ of the bearing with these groups (the datasets' rule for them), 128 × 32."""
     from hydrobearing.case import solve_case
+    from hydrobearing.datasets.evaluate import case_for_sample
 
-    radius, clearance, viscosity, speed = 0.05, 5e-5, 0.05, 300.0
-    length = 2.0 * radius * ld
-    load = viscosity * speed * length * radius**3 / (math.pi * s * clearance**2)
-    case = {
-        "bearing": {
-            "geometry": "elliptical",
-            "stator_radius": radius,
-            "clearance": clearance,
-            "length": length,
-            "preload": m,
-            "wear_depth": wear * clearance,
-            "wear_angle_deg": angle,
-        },
-        "fluid": {"viscosity": viscosity},
-        "operation": {"speed": speed, "load": load},
+    base = {
+        "bearing": {"geometry": "elliptical", "stator_radius": 0.05},
+        "fluid": {"viscosity": 0.05},
+        "operation": {"speed": 300.0},
         "grid": {"n_theta": 128, "n_z": 32},
         "model": {"film": "curved", "cavitation": cavitation},
     }
+    groups = {"clearance_ratio": 1e-3, "length_to_diameter": ld, "preload": m, "wear_ratio": wear}
+    case = case_for_sample(base, {**groups, "wear_angle_deg": angle, "sommerfeld_number": s})
     row = solve_case(case).to_row()
-    k = np.array([row[f"k{ij}"] for ij in ("xx", "xy", "yx", "yy")]) * clearance / load
-    c = np.array([row[f"c{ij}"] for ij in ("xx", "xy", "yx", "yy")]) * clearance * speed / load
+    k = np.array([row[f"k{ij}_bar"] for ij in ("xx", "xy", "yx", "yy")])
+    c = np.array([row[f"c{ij}_bar"] for ij in ("xx", "xy", "yx", "yy")])
     return row["eccentricity_ratio"], row["attitude_angle_deg"], k, c
 
 

@@ -48,31 +48,9 @@ def test_a_failed_film_gives_nan_rows_not_numbers(monkeypatch):
 @pytest.fixture(scope="module")
 def corrected(tmp_path_factory):
     """``hydrobearing train`` with ``galerkin_film = true`` on a tiny general dataset (32 x 8 grid)."""
-    from pathlib import Path
+    from tiny_general import train_tiny
 
-    from hydrobearing import datasets
-    from hydrobearing.fileio.toml import read_toml
-    from hydrobearing.surrogates.config import config_from_dict
-    from hydrobearing.surrogates.train_general import train_general
-
-    tmp = tmp_path_factory.mktemp("galerkin")
-    data = read_toml(Path(__file__).resolve().parents[1] / "datasets" / "general.toml", "dataset spec")
-    data["base"]["grid"] = {"n_theta": 32, "n_z": 8}
-    data["design"].update(samples=40, seed=5)
-    datasets.generate(datasets.load_spec(data), tmp / "data", workers=1, progress=False)
-    config = config_from_dict(
-        {
-            "name": "tiny",
-            "surrogates": ["ensemble"],
-            "output_dir": str(tmp / "models"),
-            "data": {"dataset": str(tmp / "data")},
-            "split": {"validation": 0.25, "test": 0.25, "seed": 0},
-            "ensemble": {"members": 2, "seed": 0, "galerkin_film": True},
-            "nn": {"hidden_layers": [8], "max_epochs": 3, "patience": 2, "optimizer": "lbfgs", "device": "cpu"},
-        }
-    )
-    result = train_general(config, datasets.load(tmp / "data"), tmp / "models", log=lambda m: None)
-    return result["model"]
+    return train_tiny(tmp_path_factory.mktemp("galerkin"), {"galerkin_film": True})
 
 
 def test_corrected_model_round_trips(tmp_path, corrected):

@@ -102,33 +102,14 @@ def test_a_position_through_the_bore_is_taken_where_the_film_is_thinnest_allowed
 @pytest.fixture(scope="module")
 def two_stage(tmp_path_factory):
     """``hydrobearing train`` with ``short_bearing = true`` on a tiny general dataset (32 x 8 grid)."""
-    from pathlib import Path
+    from tiny_general import train_tiny
 
-    from hydrobearing import datasets
-    from hydrobearing.fileio.toml import read_toml
-    from hydrobearing.surrogates.config import config_from_dict
-    from hydrobearing.surrogates.train_general import train_general
-
-    tmp = tmp_path_factory.mktemp("two_stage")
-    data = read_toml(Path(__file__).resolve().parents[1] / "datasets" / "general.toml", "dataset spec")
-    data["base"]["grid"] = {"n_theta": 32, "n_z": 8}
-    data["design"].update(samples=40, seed=5)
-    datasets.generate(datasets.load_spec(data), tmp / "data", workers=1, progress=False)
-    config = config_from_dict(
-        {
-            "name": "tiny",
-            "surrogates": ["ensemble"],
-            "output_dir": str(tmp / "models"),
-            "data": {"dataset": str(tmp / "data")},
-            "split": {"validation": 0.25, "test": 0.25, "seed": 0},
-            "ensemble": {"members": 2, "seed": 0, "short_bearing": True, "position_members": 2},
-            "nn": {"hidden_layers": [8], "max_epochs": 3, "patience": 2, "optimizer": "lbfgs", "device": "cpu"},
-        }
-    )
     messages = []
-    result = train_general(config, datasets.load(tmp / "data"), tmp / "models", log=messages.append)
+    model = train_tiny(
+        tmp_path_factory.mktemp("two_stage"), {"short_bearing": True, "position_members": 2}, messages.append
+    )
     assert messages[0].startswith("fitting 2 position members, then 2 members on 20 rows")
-    return result["model"]
+    return model
 
 
 def test_two_stage_model_round_trips(tmp_path, two_stage):
