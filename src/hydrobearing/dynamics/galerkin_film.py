@@ -1,9 +1,9 @@
-"""A fast approximate film: one axial Galerkin term, Reynolds cavitation, batched over many bearings.
+"""A fast approximate film: one axial Galerkin term, Reynolds or Gumbel cavitation, batched over bearings.
 
 Why it exists: the general surrogate learns the solver's answer as a correction to a cheap physical model's
 (docs/surrogates-general.md). That model must turn where the solver turns (a wear pocket's edge, a lobe's
 second wedge) and be smooth where the solver is smooth; the short-bearing film does the first only in part
-(it has no circumferential pressure flow). This one keeps both flows and costs about 1 ms a bearing.
+(it has no circumferential pressure flow). This one keeps both flows and costs about 3 ms a bearing.
 
 Model (thin film, the bore's deviation from a circle given, docs/conventions.md frame and signs). With the
 film scaled by the clearance, H(θ) = 1 + δ(θ) − X cos θ − Y sin θ, δ = (R_o(θ) − R_o) / F, X = x / F, and
@@ -22,12 +22,13 @@ dimension a single such node changes K and C by a finite step, where the two-dim
 cavity starts as a small patch) changes smoothly. So the complementarity is smoothed (Fischer–Burmeister,
 φ = κP + λ − √(κ²P² + λ² + 2μ²) = 0, μ = :data:`SMOOTHING` × Δθ² in units of the film slope ∂θH): the
 smoothing measured best for the surrogate (docs/surrogates-general.md) and K, C follow by implicit
-differentiation, exactly for the smoothed film.
+differentiation, exactly for the smoothed film. Gumbel cavitation (the solver's ``gumbel`` model) solves the
+full film and drops its negative pressure afterwards; its K and C have no such steps and are not smoothed.
 
 Numerics: conservative central differences on :data:`N_THETA` nodes (the bore sampled at twice as many
 angles gives the film at nodes and half nodes); the sharp complementarity by a primal-dual active set on a
-hierarchy of grids (90, 180 and 360 nodes, 1° apart: the cavitation boundary moves a few nodes per iteration, so coarse
-grids move it far), the smoothed one by Newton at the finest; the equilibrium by Newton on (X, Y) with the
+hierarchy of grids (90, 180 and 360 nodes: the cavitation boundary moves a few nodes per iteration, so
+coarse grids move it far), the smoothed one by Newton at the finest; the equilibrium by Newton on (X, Y) with the
 film's own stiffness, nested over the same grids. Each linear system is cyclic tridiagonal; all bearings'
 systems are solved by one banded solve (:func:`scipy.linalg.solve_banded`, block-diagonal) and a
 Sherman–Morrison correction per block for the periodic corners — why hand-written: no library routine solves
