@@ -4,10 +4,12 @@ Fits :class:`hydrobearing.surrogates.pce.PolynomialChaosRegressor` on the genera
 L/D, ln F/R, m, d0/F, γ) and targets (ε, φ, ln‖K̄‖, K̄/‖K̄‖, ln‖C̄‖, C̄/‖C̄‖, h_min/F), the order (2…N) and
 solver chosen per target on the validation rows, then scores it on the hidden points the same way as the
 network (benchmarks/surrogate_hidden.py) and prints the first-order and total Sobol indices of each target
-from the coefficients (inputs uniform over the training box in the features).
+from the coefficients (inputs uniform over the training box in the features). With ``--galerkin`` it learns
+the correction to the Galerkin film's answer instead (surrogates/galerkin.py, the shipped network's form): the
+answer is the film's plus the polynomial's, and the Sobol indices printed are the correction's.
 
     python benchmarks/surrogate_pce_groups.py [--dataset data/general] [--hidden data/general-hidden]
-        [--orders 2,3,4,5,6] [--solvers lstsq,lasso_lars]
+        [--orders 2,3,4,5,6] [--solvers lstsq,lasso_lars] [--galerkin]
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import time
 import numpy as np
 
 from hydrobearing import datasets
-from hydrobearing.surrogates import groups, metrics
+from hydrobearing.surrogates import galerkin, groups, metrics
 from hydrobearing.surrogates.general import base_of, query_from_rows
 from hydrobearing.surrogates.pce import PolynomialChaosRegressor
 from hydrobearing.surrogates.train_general import usable
@@ -30,6 +32,7 @@ def main() -> None:
     parser.add_argument("--hidden", default="data/general-hidden")
     parser.add_argument("--orders", default="2,3,4,5,6")
     parser.add_argument("--solvers", default="lstsq,lasso_lars", help="comma-separated (surrogates/pce.py)")
+    parser.add_argument("--galerkin", action="store_true", help="learn the correction to the Galerkin film")
     args = parser.parse_args()
     rows, _ = usable(datasets.load(args.dataset))
     base = base_of(rows)
@@ -39,6 +42,12 @@ def main() -> None:
     qt, qv = query_from_rows(train, base), query_from_rows(val, base)
     X, Xv = groups.features(qt), groups.features(qv)
     y, yv = groups.targets(train, qt), groups.targets(val, qv)
+    cavitation = str(dict(base.get("model") or {}).get("cavitation", "reynolds"))
+
+    def film(features):  # the base answer the polynomial corrects (zero without --galerkin)
+        return galerkin.answer(features, cavitation)[0] if args.galerkin else 0.0
+
+    y, yv = y - film(X), yv - film(Xv)
     start = time.perf_counter()
     pce = PolynomialChaosRegressor(orders=[int(o) for o in args.orders.split(",")], solvers=args.solvers.split(","))
     pce.fit(X, y, Xv, yv)
@@ -48,7 +57,8 @@ def main() -> None:
     hidden = datasets.load(args.hidden)
     ok = hidden[hidden["status"] == "ok"].reset_index(drop=True)
     qh = query_from_rows(ok, base_of(hidden))
-    predicted = groups.outputs(pce.predict(groups.features(qh)), qh)
+    Xh = groups.features(qh)
+    predicted = groups.outputs(pce.predict(Xh) + film(Xh), qh)
     frame = ok.copy()
     frame[list(groups.OUTPUTS)] = predicted
     summary = metrics.goal_summary(metrics.point_errors(ok, frame))
@@ -56,7 +66,7 @@ def main() -> None:
     scores = metrics.score_outputs(ok, frame, groups.OUTPUTS)
     print(scores[["r2"]].T.to_string())
     first, total = pce.sobol_indices()
-    print("\nSobol indices (first / total) of each target over the features:")
+    print(f"\nSobol indices (first / total) of each {'correction' if args.galerkin else 'target'} over the features:")
     print("target             " + "  ".join(f"{f:>18}" for f in groups.FEATURES))
     for j, target in enumerate(groups.TARGETS):
         cells = "  ".join(f"{first[i, j]:8.3f} /{total[i, j]:8.3f}" for i in range(len(groups.FEATURES)))
