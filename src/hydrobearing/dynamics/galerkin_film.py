@@ -262,8 +262,12 @@ def _loads(grid: _Grid, bore, x, y, alpha, free, smoothing, start=None, gumbel=F
     return force, d_force, film.min(axis=1), free, p
 
 
-def _pull_back(bore: np.ndarray, x: np.ndarray, y: np.ndarray, cos: np.ndarray, sin: np.ndarray):
-    """(x, y) moved towards the centre until the film is at least :data:`MIN_FILM` everywhere."""
+def pull_back(
+    bore: np.ndarray, x: np.ndarray, y: np.ndarray, cos: np.ndarray, sin: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Positions (x, y) / F, shape (n,), moved towards the centre along their line until the thin film
+    1 + bore − x cos θ − y sin θ is at least :data:`MIN_FILM` at every sampled angle (``bore`` (n, m), ``cos``
+    and ``sin`` (m,)); positions with room enough stay."""
     reach = x[:, None] * cos + y[:, None] * sin
     with np.errstate(divide="ignore", invalid="ignore"):
         room = np.where(reach > 0.0, (1.0 + bore - MIN_FILM) / reach, np.inf)
@@ -310,7 +314,7 @@ def equilibrium(
     angles = bore_angles()
     cos, sin = np.cos(angles), np.sin(angles)
     eps0, phi0 = _START[0], math.radians(_START[1])
-    x, y = _pull_back(bore, np.full(len(s), eps0 * math.sin(phi0)), np.full(len(s), -eps0 * math.cos(phi0)), cos, sin)
+    x, y = pull_back(bore, np.full(len(s), eps0 * math.sin(phi0)), np.full(len(s), -eps0 * math.cos(phi0)), cos, sin)
     free, p = None, None
     # Nested iteration: the sharp film's equilibrium on each grid in turn, then the smoothed film's on the
     # finest (close to the sharp one's: two or three Newton steps).
@@ -328,7 +332,7 @@ def equilibrium(
                 break
             dq = -np.linalg.solve(d_force[:, :, :2], residual[..., None])[..., 0]
             scale = np.minimum(1.0, _MAX_STEP / np.maximum(np.linalg.norm(dq, axis=1), 1e-300))
-            xn, yn = _pull_back(bore, x + scale * dq[:, 0], y + scale * dq[:, 1], cos, sin)
+            xn, yn = pull_back(bore, x + scale * dq[:, 0], y + scale * dq[:, 1], cos, sin)
             x, y = np.where(done, x, xn), np.where(done, y, yn)
     size = np.linalg.norm(force, axis=1)
     d = -d_force / size[:, None, None]  # K̄ = −∂f/∂X / |f|, C̄ = −∂f/∂(Ẋ/ω) / |f| at |f| = W

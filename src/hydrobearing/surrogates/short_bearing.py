@@ -28,6 +28,7 @@ import math
 
 import numpy as np
 
+from ..dynamics import galerkin_film
 from ..geometry.profiles import make_profile
 from ..names import MATRIX_INDEX
 from .groups import size_and_shape
@@ -38,8 +39,9 @@ SOFTNESS = 0.05
 N_THETA = 1440
 _CHUNK = 512
 #: Thinnest short film, / F: a position (a first stage's fit) that would thin the film below it is pulled back
-#: towards the centre until it does not. Every solved row of datasets/general.toml has h_min / F ≥ 0.029.
-MIN_FILM = 0.02
+#: towards the centre until it does not (the Galerkin film's rule). Every solved row of datasets/general.toml has
+#: h_min / F ≥ 0.029.
+MIN_FILM = galerkin_film.MIN_FILM
 
 FEATURES = (
     "sb_log_k_norm",
@@ -126,12 +128,7 @@ def features(
 
 
 def _features_at(bore: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    # H(t x, t y) = 1 + bore − t (x cos θ + y sin θ): the largest t ≤ 1 that keeps H ≥ MIN_FILM everywhere.
-    reach = x[:, None] * _COS + y[:, None] * _SIN
-    with np.errstate(divide="ignore", invalid="ignore"):
-        room = np.where(reach > 0, (1.0 + bore - MIN_FILM) / reach, np.inf)
-    t = np.clip(room.min(axis=1), 0.0, 1.0)
-    x, y = t * x, t * y
+    x, y = galerkin_film.pull_back(bore, x, y, _COS, _SIN)
     f0, d_force = _film_loads(bore, _slope(bore), x, y)
     size = np.linalg.norm(f0, axis=1)
     d = -d_force / size[:, None, None]  # −∂f_i/∂q_k / |f|: K from the position, C from the velocity
