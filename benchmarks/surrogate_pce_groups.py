@@ -42,7 +42,7 @@ def main() -> None:
     qt, qv = query_from_rows(train, base), query_from_rows(val, base)
     X, Xv = groups.features(qt), groups.features(qv)
     y, yv = groups.targets(train, qt), groups.targets(val, qv)
-    cavitation = str(dict(base.get("model") or {}).get("cavitation", "reynolds"))
+    cavitation = galerkin.data_cavitation(base)
 
     def film(features):  # the base answer the polynomial corrects (zero without --galerkin)
         return galerkin.answer(features, cavitation)[0] if args.galerkin else 0.0

@@ -11,7 +11,8 @@ smooth correction, with the film's answer as extra features too.
 
 from __future__ import annotations
 
-import math
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -43,50 +44,39 @@ def answer(X: np.ndarray, cavitation: str = "reynolds") -> tuple[np.ndarray, np.
     X = np.asarray(X, dtype=float)
     out = np.full((len(X), len(FEATURES)), np.nan)
     converged = np.zeros(len(X), dtype=bool)
-    angles = galerkin_film.bore_angles()
     for start in range(0, len(X), _CHUNK):
-        part = slice(start, start + _CHUNK)
-        x = X[part]
-        bore = bore_deviation(np.exp(x[:, 2]), x[:, 3], x[:, 4], x[:, 5], angles)
+        part = range(start, min(start + _CHUNK, len(X)))
         try:
-            eq = galerkin_film.equilibrium(bore, x[:, 1], np.exp(x[:, 0]), cavitation=cavitation)
+            out[part], converged[part] = _solve(X[part], cavitation)
         except (ArithmeticError, np.linalg.LinAlgError):  # a film that fails fails its whole chunk: row by row
-            eq = None
-        if eq is None:
-            for i in range(part.start, min(part.stop, len(X))):
-                single, ok = answer_one(X[i], cavitation)
-                out[i], converged[i] = single, ok
-            continue
-        rows = np.column_stack(
-            [
-                eq.eccentricity_ratio,
-                eq.attitude_angle_deg,
-                size_and_shape(eq.stiffness),
-                size_and_shape(eq.damping),
-                eq.min_film,
-            ]
-        )
-        ok = eq.converged & np.isfinite(rows).all(axis=1)
-        out[part] = np.where(ok[:, None], rows, np.nan)
-        converged[part] = ok
+            for i in part:
+                try:
+                    out[i : i + 1], converged[i : i + 1] = _solve(X[i : i + 1], cavitation)
+                except (ArithmeticError, np.linalg.LinAlgError):
+                    pass  # stays NaN, not converged
     return out, converged
 
 
-def answer_one(x: np.ndarray, cavitation: str = "reynolds") -> tuple[np.ndarray, bool]:
-    """:func:`answer` of one row of features; (NaN row, False) where its film fails."""
-    bore = bore_deviation(np.exp(x[2:3]), x[3:4], x[4:5], x[5:6], galerkin_film.bore_angles())
-    try:
-        eq = galerkin_film.equilibrium(bore, x[1:2], np.exp(x[0:1]), cavitation=cavitation)
-    except (ArithmeticError, np.linalg.LinAlgError):
-        return np.full(len(FEATURES), math.nan), False
-    row = np.concatenate(
+def _solve(x: np.ndarray, cavitation: str) -> tuple[np.ndarray, np.ndarray]:
+    """The film's answer of rows of features (NaN where not converged) and the converged flags; raises where
+    the film of some row fails outright."""
+    bore = bore_deviation(np.exp(x[:, 2]), x[:, 3], x[:, 4], x[:, 5], galerkin_film.bore_angles())
+    eq = galerkin_film.equilibrium(bore, x[:, 1], np.exp(x[:, 0]), cavitation=cavitation)
+    rows = np.column_stack(
         [
             eq.eccentricity_ratio,
             eq.attitude_angle_deg,
-            size_and_shape(eq.stiffness)[0],
-            size_and_shape(eq.damping)[0],
+            size_and_shape(eq.stiffness),
+            size_and_shape(eq.damping),
             eq.min_film,
         ]
     )
-    ok = bool(eq.converged[0] and np.isfinite(row).all())
-    return (row if ok else np.full(len(FEATURES), math.nan)), ok
+    ok = eq.converged & np.isfinite(rows).all(axis=1)
+    return np.where(ok[:, None], rows, np.nan), ok
+
+
+def data_cavitation(base: Mapping[str, Any]) -> str:
+    """The cavitation model a dataset's rows were solved with: its base case's, else the solver's default."""
+    from ..reynolds.cavitation import DEFAULT_CAVITATION
+
+    return str(dict(base.get("model") or {}).get("cavitation", DEFAULT_CAVITATION))

@@ -305,7 +305,7 @@ class GeneralSurrogate:
         if self.galerkin_ and self.short_bearing:
             raise InvalidParameterError("short_bearing and galerkin_film are two forms of the model: choose one")
         self.film_failed_ = 0
-        self.galerkin_cavitation_ = _data_cavitation(base)
+        self.galerkin_cavitation_ = galerkin.data_cavitation(base)
         if self.galerkin_ and self.galerkin_cavitation_ not in galerkin_film.CAVITATION:
             raise InvalidParameterError(
                 f"galerkin_film models {list(galerkin_film.CAVITATION)} cavitation; the rows were solved with "
@@ -571,13 +571,6 @@ def _galerkin_settings(cavitation: str | None) -> dict[str, Any]:
     """The film's settings an artifact is read back with (the smoothing is Reynolds cavitation's only)."""
     smoothing = galerkin_film.SMOOTHING if cavitation == "reynolds" else None
     return {"n_theta": galerkin_film.N_THETA, "smoothing": smoothing, "cavitation": cavitation}
-
-
-def _data_cavitation(base: Mapping[str, Any]) -> str:
-    """The cavitation model the rows were solved with (the base case's, else the solver's default)."""
-    from ..reynolds.cavitation import DEFAULT_CAVITATION
-
-    return str(dict(base.get("model") or {}).get("cavitation", DEFAULT_CAVITATION))
 
 
 def _with_short_bearing(X: np.ndarray, position: np.ndarray) -> np.ndarray:
