@@ -202,22 +202,26 @@ class GeneralSurrogate:
             return None, np.column_stack([X, base]), base
         return None, X, None
 
-    def _members(self, X: np.ndarray) -> tuple[np.ndarray | None, np.ndarray]:
-        """The position stage's member predictions (or None) and the answer networks' learned targets, shape
-        (members, n, 13), the Galerkin film's answer added back where it is the base."""
-        position, inputs, base = self._stages(X)
+    def _learned(self, stages: tuple) -> np.ndarray:
+        """The answer networks' learned targets, shape (members, n, 13), from :meth:`_stages`' result, the
+        Galerkin film's answer added back where it is the base."""
+        _, inputs, base = stages
         learned = self.ensemble_.predict_members(inputs)
-        return position, learned if base is None else learned + base
+        return learned if base is None else learned + base
 
     def _mean_and_spread(self, X: np.ndarray, full: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
-        """Members' mean and spread of each dimensional output, from the groups' features X of a complete query.
+        """Members' mean and spread of each dimensional output, from the groups' features X of a complete query."""
+        return self._combine(self._stages(X), full)
+
+    def _combine(self, stages: tuple, full: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+        """Members' mean and spread of each dimensional output from :meth:`_stages`' result for a complete query.
 
         The two-stage model answers ε and φ from its position stage: networks that learn the position alone
         place it better than the answer networks do (150 hidden points: max |Δε| 0.0041 against 0.0073, max
         |Δφ| 0.84° against 2.21°, docs/surrogates-general.md).
         """
-        position, learned = self._members(X)
-        mean, spread = mean_and_spread(groups.outputs(learned, full))
+        position = stages[0]
+        mean, spread = mean_and_spread(groups.outputs(self._learned(stages), full))
         if position is not None:
             mean[:, :2], spread[:, :2] = mean_and_spread(position)
         return mean, spread
@@ -311,27 +315,25 @@ class GeneralSurrogate:
                 f"galerkin_film models {list(galerkin_film.CAVITATION)} cavitation; the rows were solved with "
                 f"{self.galerkin_cavitation_!r}"
             )
-        if self.galerkin_:
-            # The film's answer is each row's base; a row whose film fails cannot be learnt relative to it.
-            _, inputs, film = self._stages(X)
-            _, inputs_val, film_val = self._stages(X_val)
-            keep, keep_val = np.isfinite(film).all(axis=1), np.isfinite(film_val).all(axis=1)
-            self.film_failed_ = int((~keep).sum() + (~keep_val).sum())
-            X, X_val = X[keep], X_val[keep_val]
-            y, y_val = y[keep] - film[keep], y_val[keep_val] - film_val[keep_val]
-            inputs, inputs_val = inputs[keep], inputs_val[keep_val]
-            query_val = query_val[keep_val]
-            validation = validation[keep_val]
         if self.short_bearing:
             # The first stage learns the position alone; its predictions, not the rows' true positions, place
             # the short film for training too, so that the networks learn from what a query will give them.
             self.position_ = EnsembleRegressor(
                 check_int("position_members", self.position_members, 2), params, self.seed + 1000, self.workers
             ).fit(X, y[:, :2], X_val, y_val[:, :2], progress=progress)
-        if not self.galerkin_:
-            inputs, inputs_val = self._stages(X)[1], self._stages(X_val)[1]
+        # Once each, for the fit and the band calibration (the film or the position stage costs per row).
+        stages, stages_val = self._stages(X), self._stages(X_val)
+        if self.galerkin_:
+            # The film's answer is each row's base; a row whose film fails cannot be learnt relative to it.
+            keep, keep_val = np.isfinite(stages[2]).all(axis=1), np.isfinite(stages_val[2]).all(axis=1)
+            self.film_failed_ = int((~keep).sum() + (~keep_val).sum())
+            y, y_val = y[keep] - stages[2][keep], y_val[keep_val] - stages_val[2][keep_val]
+            stages = (None, stages[1][keep], stages[2][keep])
+            stages_val = (None, stages_val[1][keep_val], stages_val[2][keep_val])
+            query_val = query_val[keep_val]
+            validation = validation[keep_val]
         ensemble = EnsembleRegressor(self.members, params, self.seed, self.workers).fit(
-            inputs, y, inputs_val, y_val, progress=progress
+            stages[1], y, stages_val[1], y_val, progress=progress
         )
         self.ensemble_ = ensemble
         self.domain_ = domain
@@ -340,12 +342,12 @@ class GeneralSurrogate:
         self.base_case_ = base
         self.defaults_ = {n: float(np.median(query[n])) for n in groups.QUERY_COLUMNS}
         # Calibrate the spread on the validation rows, in the dimensional outputs.
-        mean, spread = self._mean_and_spread(X_val, query_val)
+        mean, spread = self._combine(stages_val, query_val)
         true = np.column_stack([validation[n].to_numpy(dtype=float) for n in groups.OUTPUTS])
         floor = _SPREAD_FLOOR_FRACTION * np.maximum(np.median(np.abs(true), axis=0), 1e-300)
         self.band_scale_ = band_scale(mean - true, spread, floor)
         self.spread_floor_ = floor
-        self.n_train_ = len(X)
+        self.n_train_ = len(y)
         self.n_calibration_ = len(X_val)
         return self
 
@@ -450,7 +452,7 @@ class GeneralSurrogate:
         two-stage model answers ε and φ from its position stage instead: :meth:`mean_and_spread`)."""
         check_fitted(self, "ensemble_")
         full = self.complete_query(query)
-        return groups.outputs(self._members(groups.features(full))[1], full)
+        return groups.outputs(self._learned(self._stages(groups.features(full))), full)
 
     # ------------------------------------------------------------------ artifacts
     def to_dict(self) -> dict[str, Any]:
@@ -482,7 +484,7 @@ class GeneralSurrogate:
             },
             # The Galerkin film's settings, likewise.
             "galerkin_film": _galerkin_settings(self.galerkin_cavitation_) if self.galerkin_ else None,
-            "film_failed": int(getattr(self, "film_failed_", 0)),
+            "film_failed": int(self.film_failed_),
             "hydrobearing_version": __version__,
         }
 
@@ -558,6 +560,7 @@ class GeneralSurrogate:
         model.band_scale_ = scale
         model.spread_floor_ = floor
         model.n_train_ = int(meta.get("n_train", 0))
+        model.film_failed_ = int(meta.get("film_failed", 0))
         model.n_calibration_ = int(meta.get("n_calibration", 0))
         model.record_ = dict(meta.get("record", {}))
         base = meta.get("base_case")  # absent in artifacts written before it was kept
