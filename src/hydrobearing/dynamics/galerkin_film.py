@@ -175,10 +175,9 @@ def _source(film_half: np.ndarray, step: float) -> np.ndarray:
     return -(film_half - np.roll(film_half, 1, axis=1)) * step
 
 
-def _active_set(film, film_half, alpha, step, free, limit):
-    """Sharp complementarity by a primal-dual active set from ``free``; (P, free, settled)."""
-    b = _source(film_half, step)
-    full = _operator(film, film_half, alpha, step)
+def _active_set(film, film_half, alpha, step, full, b, free, limit):
+    """Sharp complementarity by a primal-dual active set from ``free``; (P, free, settled). ``full`` are the
+    rows of A over all nodes, ``b`` the source."""
     for _ in range(limit):
         rows = _operator(film, film_half, alpha, step, free)
         p = _cyclic_solve(*rows, np.where(free, b, 0.0)[..., None])[..., 0]
@@ -189,20 +188,19 @@ def _active_set(film, film_half, alpha, step, free, limit):
     return p, free, False
 
 
-def _sharp(film, film_half, alpha, step, free):
-    wedge = -(film_half - np.roll(film_half, 1, axis=1)) > 0.0
-    p, free, settled = _active_set(film, film_half, alpha, step, wedge if free is None else free, _ACTIVE_SET_STEPS[0])
+def _sharp(film, film_half, alpha, step, full, b, free):
+    wedge = b > 0.0
+    start = wedge if free is None else free
+    p, free, settled = _active_set(film, film_half, alpha, step, full, b, start, _ACTIVE_SET_STEPS[0])
     if not settled:  # the boundary moved far: from the wedge, with room to walk
-        p, free, settled = _active_set(film, film_half, alpha, step, wedge, _ACTIVE_SET_STEPS[1])
+        p, free, settled = _active_set(film, film_half, alpha, step, full, b, wedge, _ACTIVE_SET_STEPS[1])
     if not settled:
         raise ArithmeticError("the film's cavitation boundary did not settle")
     return p, free
 
 
-def _smoothed(film, film_half, alpha, step, p, smoothing, limit=_SMOOTH_STEPS):
+def _smoothed(alpha, step, full, b, p, smoothing, limit=_SMOOTH_STEPS):
     """Newton on the Fischer–Burmeister equations from P; (P, weight of A, weight of κ) at the solution."""
-    b = _source(film_half, step)
-    full = _operator(film, film_half, alpha, step)
     kappa = (2.0 + alpha * step * step)[:, None]  # A's diagonal on an even film: P and λ in one unit
     mu2 = 2.0 * (smoothing * step * step) ** 2
     for _ in range(limit):
@@ -225,23 +223,24 @@ def _loads(grid: _Grid, bore, x, y, alpha, free, smoothing, start=None, gumbel=F
     film = 1.0 + bore[:, grid.nodes] - x[:, None] * grid.cos - y[:, None] * grid.sin
     film_half = 1.0 + bore[:, grid.half] - x[:, None] * grid.cos_half - y[:, None] * grid.sin_half
     step = grid.step
+    full, b = _operator(film, film_half, alpha, step), _source(film_half, step)
     if gumbel:  # the full film's pressure, its negative part dropped afterwards (below)
         free = np.ones(film.shape, dtype=bool)
-        p = _cyclic_solve(*_operator(film, film_half, alpha, step), _source(film_half, step)[..., None])[..., 0]
+        p = _cyclic_solve(*full, b[..., None])[..., 0]
         wa, wb = np.zeros_like(p), np.ones_like(p)
     elif smoothing is None:
-        p, free = _sharp(film, film_half, alpha, step, free)
+        p, free = _sharp(film, film_half, alpha, step, full, b, free)
         wa, wb = np.where(free, 0.0, 1.0), free.astype(float)  # identity rows where cavitated
     else:
         smoothed = None
         if start is not None:  # the previous Newton step's film: near, so a few steps settle it
             try:
-                smoothed = _smoothed(film, film_half, alpha, step, start, smoothing, _WARM_SMOOTH_STEPS)
+                smoothed = _smoothed(alpha, step, full, b, start, smoothing, _WARM_SMOOTH_STEPS)
             except ArithmeticError:
                 smoothed = None
         if smoothed is None:  # from the sharp film, which is close to the smoothed one
-            p, free = _sharp(film, film_half, alpha, step, free)
-            smoothed = _smoothed(film, film_half, alpha, step, p, smoothing)
+            p, free = _sharp(film, film_half, alpha, step, full, b, free)
+            smoothed = _smoothed(alpha, step, full, b, p, smoothing)
         p, wa, wb = smoothed
     rhs = []
     for d_film, d_half in ((-grid.cos, -grid.cos_half), (-grid.sin, -grid.sin_half)):
@@ -252,7 +251,7 @@ def _loads(grid: _Grid, bore, x, y, alpha, free, smoothing, start=None, gumbel=F
         rhs.append(wb * (db - dap))
     for trig in (grid.cos, grid.sin):  # the squeeze: b gains −2 ∂τH Δθ², ∂τH = −(Ẋ cos θ + Ẏ sin θ)
         rhs.append(wb * np.broadcast_to(2.0 * trig * step * step, p.shape))
-    lower, diag, upper = _operator(film, film_half, alpha, step)
+    lower, diag, upper = full
     dp = _cyclic_solve(wb * lower, wb * diag + wa, wb * upper, np.stack(rhs, axis=2))
     if gumbel:  # only the positive pressure carries (Gumbel): the force and its derivative over P > 0
         positive = p > 0.0
