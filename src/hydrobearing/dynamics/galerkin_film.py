@@ -175,46 +175,71 @@ def _source(film_half: np.ndarray, step: float) -> np.ndarray:
     return -(film_half - np.roll(film_half, 1, axis=1)) * step
 
 
+def _rows(rows, pick):
+    """The operator's rows (lower, diag, upper) of the bearings ``pick``."""
+    return tuple(r[pick] for r in rows)
+
+
 def _active_set(film, film_half, alpha, step, full, b, free, limit):
-    """Sharp complementarity by a primal-dual active set from ``free``; (P, free, settled). ``full`` are the
-    rows of A over all nodes, ``b`` the source."""
+    """Sharp complementarity by a primal-dual active set from ``free``; (P, free, settled) per bearing.
+    ``full`` are the rows of A over all nodes, ``b`` the source. A bearing whose set has settled leaves the
+    iteration (its solves stop): the boundary of most settles in a few steps, a few walk far."""
+    p, free, settled = np.zeros(film.shape), free.copy(), np.zeros(len(free), dtype=bool)
+    todo = np.arange(len(free))
     for _ in range(limit):
-        rows = _operator(film, film_half, alpha, step, free)
-        p = _cyclic_solve(*rows, np.where(free, b, 0.0)[..., None])[..., 0]
-        new = np.where(free, p > 0.0, _apply(full, p) - b < 0.0)
-        if np.array_equal(new, free):
-            return np.where(free, p, 0.0), free, True
-        free = new
-    return p, free, False
+        f = free[todo]
+        rows = _operator(film[todo], film_half[todo], alpha[todo], step, f)
+        pt = _cyclic_solve(*rows, np.where(f, b[todo], 0.0)[..., None])[..., 0]
+        new = np.where(f, pt > 0.0, _apply(_rows(full, todo), pt) - b[todo] < 0.0)
+        same = np.all(new == f, axis=1)
+        p[todo] = np.where(f, pt, 0.0)
+        settled[todo[same]] = True
+        free[todo[~same]] = new[~same]
+        todo = todo[~same]
+        if not todo.size:
+            break
+    return p, free, settled
 
 
 def _sharp(film, film_half, alpha, step, full, b, free):
     wedge = b > 0.0
     start = wedge if free is None else free
     p, free, settled = _active_set(film, film_half, alpha, step, full, b, start, _ACTIVE_SET_STEPS[0])
-    if not settled:  # the boundary moved far: from the wedge, with room to walk
-        p, free, settled = _active_set(film, film_half, alpha, step, full, b, wedge, _ACTIVE_SET_STEPS[1])
-    if not settled:
+    if not settled.all():  # the boundary moved far: from the wedge, with room to walk
+        k = np.flatnonzero(~settled)
+        p[k], free[k], settled[k] = _active_set(
+            film[k], film_half[k], alpha[k], step, _rows(full, k), b[k], wedge[k], _ACTIVE_SET_STEPS[1]
+        )
+    if not settled.all():
         raise ArithmeticError("the film's cavitation boundary did not settle")
     return p, free
 
 
 def _smoothed(alpha, step, full, b, p, smoothing, limit=_SMOOTH_STEPS):
-    """Newton on the Fischer–Burmeister equations from P; (P, weight of A, weight of κ) at the solution."""
+    """Newton on the Fischer–Burmeister equations from P; (P, weight of A, weight of κ, converged) per bearing
+    at the solution. A converged bearing leaves the iteration."""
     kappa = (2.0 + alpha * step * step)[:, None]  # A's diagonal on an even film: P and λ in one unit
     mu2 = 2.0 * (smoothing * step * step) ** 2
+    p, wa, wb = p.copy(), np.zeros(p.shape), np.zeros(p.shape)
+    converged = np.zeros(len(p), dtype=bool)
+    todo = np.arange(len(p))
     for _ in range(limit):
-        lam = _apply(full, p) - b
-        kp = kappa * p
+        rows, pt, kt = _rows(full, todo), p[todo], kappa[todo]
+        lam = _apply(rows, pt) - b[todo]
+        kp = kt * pt
         root = np.sqrt(kp**2 + lam**2 + mu2)
-        wa, wb = kappa * (1.0 - kp / root), 1.0 - lam / root
+        wat, wbt = kt * (1.0 - kp / root), 1.0 - lam / root
         residual = kp + lam - root
         # converged to rounding: the residual is a difference of terms of the size of κP, λ and the root
-        if np.all(np.abs(residual) <= 1e-12 * (np.abs(kp) + np.abs(lam) + root)):
-            return p, wa, wb
-        lower, diag, upper = full
-        p = p + _cyclic_solve(wb * lower, wb * diag + wa, wb * upper, -residual[..., None])[..., 0]
-    raise ArithmeticError("the smoothed film did not converge")
+        done = np.all(np.abs(residual) <= 1e-12 * (np.abs(kp) + np.abs(lam) + root), axis=1)
+        k = todo[done]
+        wa[k], wb[k], converged[k] = wat[done], wbt[done], True
+        todo, rows, wat, wbt, residual = todo[~done], _rows(rows, ~done), wat[~done], wbt[~done], residual[~done]
+        if not todo.size:
+            break
+        lower, diag, upper = rows
+        p[todo] += _cyclic_solve(wbt * lower, wbt * diag + wat, wbt * upper, -residual[..., None])[..., 0]
+    return p, wa, wb, converged
 
 
 def _loads(grid: _Grid, bore, x, y, alpha, free, smoothing, start=None, gumbel=False):
@@ -232,16 +257,18 @@ def _loads(grid: _Grid, bore, x, y, alpha, free, smoothing, start=None, gumbel=F
         p, free = _sharp(film, film_half, alpha, step, full, b, free)
         wa, wb = np.where(free, 0.0, 1.0), free.astype(float)  # identity rows where cavitated
     else:
-        smoothed = None
+        converged = np.zeros(len(film), dtype=bool)
         if start is not None:  # the previous Newton step's film: near, so a few steps settle it
-            try:
-                smoothed = _smoothed(alpha, step, full, b, start, smoothing, _WARM_SMOOTH_STEPS)
-            except ArithmeticError:
-                smoothed = None
-        if smoothed is None:  # from the sharp film, which is close to the smoothed one
-            p, free = _sharp(film, film_half, alpha, step, full, b, free)
-            smoothed = _smoothed(alpha, step, full, b, p, smoothing)
-        p, wa, wb = smoothed
+            p, wa, wb, converged = _smoothed(alpha, step, full, b, start, smoothing, _WARM_SMOOTH_STEPS)
+        if not converged.all():  # from the sharp film, which is close to the smoothed one
+            k = np.flatnonzero(~converged)
+            free = b > 0.0 if free is None else free.copy()
+            sharp, free[k] = _sharp(film[k], film_half[k], alpha[k], step, _rows(full, k), b[k], free[k])
+            if start is None:
+                p, wa, wb = np.zeros(film.shape), np.zeros(film.shape), np.zeros(film.shape)
+            p[k], wa[k], wb[k], converged[k] = _smoothed(alpha[k], step, _rows(full, k), b[k], sharp, smoothing)
+            if not converged.all():
+                raise ArithmeticError("the smoothed film did not converge")
     rhs = []
     for d_film, d_half in ((-grid.cos, -grid.cos_half), (-grid.sin, -grid.sin_half)):
         g3 = 3.0 * film_half**2 * d_half
@@ -314,25 +341,45 @@ def equilibrium(
     cos, sin = np.cos(angles), np.sin(angles)
     eps0, phi0 = _START[0], math.radians(_START[1])
     x, y = pull_back(bore, np.full(len(s), eps0 * math.sin(phi0)), np.full(len(s), -eps0 * math.cos(phi0)), cos, sin)
-    free, p = None, None
+    n = len(s)
+    force, d_force, min_film = np.zeros((n, 2)), np.zeros((n, 2, 4)), np.zeros(n)
+    free = None
     # Nested iteration: the sharp film's equilibrium on each grid in turn, then the smoothed film's on the
-    # finest (close to the sharp one's: two or three Newton steps).
+    # finest (close to the sharp one's: two or three Newton steps). A bearing leaves a grid's iteration once
+    # converged (its last loads are at its converged position): most need a few steps, a few need many.
     stages = [(grid, None) for grid in _GRIDS] + ([(_GRIDS[-1], smoothing)] if smoothing is not None else [])
     for k, (grid, smooth) in enumerate(stages):
         if free is not None and free.shape[1] < len(grid.cos):
             free = np.repeat(free, len(grid.cos) // free.shape[1], axis=1)
         tolerance = TOLERANCE if k == len(stages) - 1 else _COARSE_TOLERANCE
-        p = None
+        start = None
+        done, todo = np.zeros(n, dtype=bool), np.arange(n)
         for steps in range(1, _NEWTON_STEPS + 1):
-            force, d_force, min_film, free, p = _loads(grid, bore, x, y, alpha, free, smooth, p, gumbel)
-            residual = force - target
-            done = np.linalg.norm(residual, axis=1) < tolerance * target[:, 1]
-            if done.all() or steps == _NEWTON_STEPS:
+            f, df, h, fr, pt = _loads(
+                grid,
+                bore[todo],
+                x[todo],
+                y[todo],
+                alpha[todo],
+                None if free is None else free[todo],
+                smooth,
+                None if start is None else start[todo],
+                gumbel,
+            )
+            if free is None or free.shape != (n, fr.shape[1]):
+                free = np.zeros((n, fr.shape[1]), dtype=bool)
+            if start is None:
+                start = np.zeros((n, pt.shape[1]))
+            force[todo], d_force[todo], min_film[todo], free[todo], start[todo] = f, df, h, fr, pt
+            residual = f - target[todo]
+            now = np.linalg.norm(residual, axis=1) < tolerance * target[todo, 1]
+            done[todo[now]] = True
+            if now.all() or steps == _NEWTON_STEPS:
                 break
-            dq = -np.linalg.solve(d_force[:, :, :2], residual[..., None])[..., 0]
+            todo, residual, df = todo[~now], residual[~now], df[~now]
+            dq = -np.linalg.solve(df[:, :, :2], residual[..., None])[..., 0]
             scale = np.minimum(1.0, _MAX_STEP / np.maximum(np.linalg.norm(dq, axis=1), 1e-300))
-            xn, yn = pull_back(bore, x + scale * dq[:, 0], y + scale * dq[:, 1], cos, sin)
-            x, y = np.where(done, x, xn), np.where(done, y, yn)
+            x[todo], y[todo] = pull_back(bore[todo], x[todo] + scale * dq[:, 0], y[todo] + scale * dq[:, 1], cos, sin)
     size = np.linalg.norm(force, axis=1)
     d = -d_force / size[:, None, None]  # K̄ = −∂f/∂X / |f|, C̄ = −∂f/∂(Ẋ/ω) / |f| at |f| = W
     stiffness = np.column_stack([d[:, 0, 0], d[:, 0, 1], d[:, 1, 0], d[:, 1, 1]])
