@@ -345,9 +345,9 @@ def equilibrium(
     force, d_force, min_film = np.zeros((n, 2)), np.zeros((n, 2, 4)), np.zeros(n)
     free = None
     # Nested iteration: the sharp film's equilibrium on the coarser grids in turn, then the finest grid's film
-    # (smoothed, sharp or Gumbel) from there: the sharp film's own equilibrium on the finest grid first, as
-    # before the smoothed one, cost 16 % more solves there for the same answer (within 1e-8). A bearing leaves a grid's iteration once
-    # converged (its last loads are at its converged position): most need a few steps, a few need many.
+    # (smoothed, sharp or Gumbel) from there (the sharp film's own equilibrium on the finest grid first, before
+    # the smoothed one, cost 16 % more solves there for the same answer, within 1e-8). A bearing leaves a grid's
+    # iteration once converged (its last loads are at its converged position): most need a few steps, a few many.
     stages = [(grid, None) for grid in _GRIDS[:-1]] + [(_GRIDS[-1], smoothing)]
     for k, (grid, smooth) in enumerate(stages):
         if free is not None and free.shape[1] < len(grid.cos):

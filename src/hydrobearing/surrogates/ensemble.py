@@ -3,7 +3,8 @@
 Lakshminarayanan et al., *Simple and scalable predictive uncertainty estimation using deep ensembles*, NeurIPS
 2017: members that differ only in initialization and batch order disagree where the data do not pin the
 function down, which is where they are wrong. The spread is calibrated afterwards on held-out rows
-(:func:`band_scale`), so that the stated 95 % band holds 95 % of the errors there.
+(:func:`band_model`: a part that grows with the spread and one the members cannot see), so that the stated 95 %
+band holds 95 % of the errors there, in every decile of the spread.
 """
 
 from __future__ import annotations
@@ -143,13 +144,55 @@ def mean_and_spread(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return values.mean(axis=0), values.std(axis=0, ddof=1)
 
 
-def band_scale(error: np.ndarray, spread: np.ndarray, floor: np.ndarray) -> np.ndarray:
-    """Per column, the factor s with |error| ≤ s · spread for 95 % of the rows (held-out rows).
+#: Bins of the relative spread whose coverage each must hold (:func:`band_model`).
+BAND_BINS = 10
 
-    ``floor`` (per column, the column's unit) keeps a vanishing spread from making the ratio blow up.
+
+def band_model(
+    error: np.ndarray, spread: np.ndarray, size: np.ndarray, bins: int = BAND_BINS
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per column, the band half-width a · spread + b · size that holds 95 % of held-out errors in every bin of
+    relative spread, and is narrowest on average.
+
+    Why not the spread alone, scaled (as before: a the 95th percentile of |error| / spread, b = 0): where the
+    networks learn a small correction to a physical film (:mod:`.galerkin`), their members agree closely almost
+    everywhere, and what error remains is mostly the film's and the data's, not the members' disagreement. One
+    factor on the spread then has to be large (6–22 on the main job's ensemble) to cover it, and every point
+    with some disagreement gets a band several times its error (on the main job's UQ samples: bands of 2 %
+    where the errors were 0.3 %). The affine form states the error the members cannot see (b, in units of
+    ``size``: a matrix's largest entry) beside the part that grows with their disagreement (a), and holding the
+    coverage in each decile of spread / size keeps the band honest where the members disagree most, which is
+    where the largest errors are (the rows a re-solve by band width must catch).
+
+    Parameters
+    ----------
+    error, spread, size : ndarray, shape (n, k)
+        Held-out errors, the members' spread (floored) and each row's size of the output (both bands' unit).
+    bins : int
+        Equal-count bins of spread / size; each must hold the coverage.
+
+    Returns
+    -------
+    a, b : ndarray, shape (k,)
     """
-    ratio = np.abs(error) / np.maximum(spread, floor)
-    return np.quantile(ratio, BAND_LEVEL, axis=0)
+    error, spread, size = (np.asarray(v, dtype=float) for v in (error, spread, size))
+    ratio = np.abs(error) / spread
+    a_out, b_out = np.zeros(error.shape[1]), np.zeros(error.shape[1])
+    for j in range(error.shape[1]):
+        e, s = np.abs(error[:, j]) / size[:, j], spread[:, j] / size[:, j]
+        edges = np.quantile(s, np.linspace(0.0, 1.0, bins + 1)[1:-1])
+        which = np.searchsorted(edges, s, side="right")
+        members = [which == k for k in range(bins) if np.any(which == k)]
+        best = (np.inf, 0.0, 0.0)
+        # The spread's factor from none to beyond the scale-only band's; b covers what is left.
+        for a in np.concatenate([[0.0], np.quantile(ratio[:, j], BAND_LEVEL) * np.geomspace(1e-3, 3.0, 71)]):
+            left = e - a * s
+            b = max(0.0, np.quantile(left, BAND_LEVEL), *(np.quantile(left[k], BAND_LEVEL) for k in members))
+            width = float(np.mean(a * s + b))
+            if width < best[0]:
+                best = (width, a, b)
+        a_out[j], b_out[j] = best[1], best[2]
+    return a_out, b_out
 
 
 def coverage(error: np.ndarray, half_width: np.ndarray) -> np.ndarray:

@@ -36,7 +36,7 @@ from ..dynamics import galerkin_film
 from ..errors import ArtifactError, InvalidParameterError
 from ..names import GROUPS, INPUTS
 from . import _io, galerkin, groups, short_bearing
-from .ensemble import Z95, EnsembleRegressor, band_scale, mean_and_spread
+from .ensemble import Z95, EnsembleRegressor, band_model, mean_and_spread
 from .validation import check_fitted
 
 FORMAT = "hydrobearing.general-surrogate/1"
@@ -345,7 +345,7 @@ class GeneralSurrogate:
         mean, spread = self._combine(stages_val, query_val)
         true = np.column_stack([validation[n].to_numpy(dtype=float) for n in groups.OUTPUTS])
         floor = _SPREAD_FLOOR_FRACTION * np.maximum(np.median(np.abs(true), axis=0), 1e-300)
-        self.band_scale_ = band_scale(mean - true, spread, floor)
+        self.band_scale_, self.band_offset_ = band_model(mean - true, np.maximum(spread, floor), band_size(mean))
         self.spread_floor_ = floor
         self.n_train_ = len(y)
         self.n_calibration_ = len(X_val)
@@ -441,11 +441,16 @@ class GeneralSurrogate:
                 f"({int(failed.sum())} row(s)); pass outside='flag' to get them flagged with NaN outputs"
             )
         flags = flags | failed
-        std = self.band_scale_ * np.maximum(spread, self.spread_floor_) / Z95
+        std = self._half_band(mean, spread) / Z95
         data: dict[str, Any] = {name: mean[:, j] for j, name in enumerate(groups.OUTPUTS)}
         data.update({f"{name}_std": std[:, j] for j, name in enumerate(groups.OUTPUTS)})
         data[OUTSIDE_DOMAIN] = flags
         return pd.DataFrame(data, index=full.index)
+
+    def _half_band(self, mean: np.ndarray, spread: np.ndarray) -> np.ndarray:
+        """The calibrated 95 % half-band of each output (its unit): a part that grows with the members' spread
+        and one in units of the output's size (:func:`band_size`), :func:`~.ensemble.band_model`."""
+        return self.band_scale_ * np.maximum(spread, self.spread_floor_) + self.band_offset_ * band_size(mean)
 
     def predict_members(self, query: Any) -> np.ndarray:
         """Each answer network's dimensional outputs, shape (members, n, 11), for a (completed) query (the
@@ -470,6 +475,7 @@ class GeneralSurrogate:
             "defaults": self.defaults_,
             "band_scale": self.band_scale_.tolist(),
             "spread_floor": self.spread_floor_.tolist(),
+            "band_offset": self.band_offset_.tolist(),
             "n_train": int(self.n_train_),
             "n_calibration": int(self.n_calibration_),
             "base_case": getattr(self, "base_case_", None),
@@ -538,10 +544,16 @@ class GeneralSurrogate:
             defaults = {n: float(meta["defaults"][n]) for n in groups.QUERY_COLUMNS}
             scale = np.asarray(meta["band_scale"], dtype=float)
             floor = np.asarray(meta["spread_floor"], dtype=float)
+            # Artifacts calibrated before the band had its offset scaled the spread alone.
+            offset = np.asarray(meta.get("band_offset", np.zeros(len(groups.OUTPUTS))), dtype=float)
         except (KeyError, TypeError, ValueError, InvalidParameterError) as exc:
             raise ArtifactError(f"{directory / META} is malformed: {exc}") from None
-        if scale.shape != (len(groups.OUTPUTS),) or floor.shape != scale.shape:
-            raise ArtifactError(f"{directory / META}: band_scale and spread_floor need {len(groups.OUTPUTS)} values")
+        if scale.shape != (len(groups.OUTPUTS),) or floor.shape != scale.shape or offset.shape != scale.shape:
+            raise ArtifactError(
+                f"{directory / META}: band_scale, spread_floor and band_offset need {len(groups.OUTPUTS)} values"
+            )
+        if not (np.all(np.isfinite(scale) & (scale >= 0)) and np.all(np.isfinite(offset) & (offset >= 0))):
+            raise ArtifactError(f"{directory / META}: band_scale and band_offset must be finite and >= 0")
         ensemble = EnsembleRegressor.load(directory / "ensemble")
         if (ensemble.n_features_in_, ensemble.n_outputs_) != (len(features), len(groups.TARGETS)):
             raise ArtifactError(f"ensemble in {directory} has the wrong shape for the groups")
@@ -559,6 +571,7 @@ class GeneralSurrogate:
         model.defaults_ = defaults
         model.band_scale_ = scale
         model.spread_floor_ = floor
+        model.band_offset_ = offset
         model.n_train_ = int(meta.get("n_train", 0))
         model.film_failed_ = int(meta.get("film_failed", 0))
         model.n_calibration_ = int(meta.get("n_calibration", 0))
@@ -568,6 +581,19 @@ class GeneralSurrogate:
             raise ArtifactError(f"{directory / META}: base_case must be a table; got {type(base).__name__}")
         model.base_case_ = None if base is None else dict(base)
         return model
+
+
+def band_size(mean: np.ndarray) -> np.ndarray:
+    """Per row and output (:data:`~.groups.OUTPUTS`, shape (n, 11)), the size its error is judged against: a K or
+    C term's the largest |entry| of its matrix (the accuracy goal's measure), h_min's its own |value|, and 1 for
+    ε and φ (judged absolutely, - and deg)."""
+    size = np.ones_like(mean)
+    for names in (groups.STIFFNESS, groups.DAMPING):
+        idx = [groups.OUTPUTS.index(n) for n in names]
+        size[:, idx] = np.abs(mean[:, idx]).max(axis=1, keepdims=True)
+    h = groups.OUTPUTS.index("min_film")
+    size[:, h] = np.abs(mean[:, h])
+    return size
 
 
 def _galerkin_settings(cavitation: str | None) -> dict[str, Any]:
