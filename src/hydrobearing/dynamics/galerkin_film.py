@@ -3,7 +3,8 @@
 Why it exists: the general surrogate learns the solver's answer as a correction to a cheap physical model's
 (docs/surrogates-general.md). That model must turn where the solver turns (a wear pocket's edge, a lobe's
 second wedge) and be smooth where the solver is smooth; the short-bearing film does the first only in part
-(it has no circumferential pressure flow). This one keeps both flows and costs about 3 ms a bearing.
+(it has no circumferential pressure flow). This one keeps both flows and costs about 1.6 ms of CPU a bearing
+(0.7 ms with Gumbel cavitation), batched.
 
 Model (thin film, the bore's deviation from a circle given, docs/conventions.md frame and signs). With the
 film scaled by the clearance, H(θ) = 1 + δ(θ) − X cos θ − Y sin θ, δ = (R_o(θ) − R_o) / F, X = x / F, and

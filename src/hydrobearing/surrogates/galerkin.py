@@ -3,7 +3,7 @@
 Why: over the groups alone, or with the short-bearing film as extra features, the networks missed the
 solver's K and C by p95 ≈ 2 %, max ≈ 10 % on hidden points, worst where the bore's shape turns them
 (docs/surrogates-general.md). The one-term Galerkin film of the actual bore
-(:mod:`hydrobearing.dynamics.galerkin_film`, about 3 ms a row) finds its own equilibrium and K, C there,
+(:mod:`hydrobearing.dynamics.galerkin_film`, about 1.6 ms a row) finds its own equilibrium and K, C there,
 within about 0.01 of the solver's in every target on the hidden points (ε within 0.005): the networks learn
 the solver's answer minus the film's (``target = solver − film``, in :data:`~.groups.TARGETS` form), a small,
 smooth correction, with the film's answer as extra features too.

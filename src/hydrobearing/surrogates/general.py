@@ -12,7 +12,7 @@ and the answer's networks also see the short-bearing film of the real bore at th
 (:mod:`.short_bearing`), which carries where the bore's shape turns K and C.
 
 With ``galerkin_film=True`` (the shipped model) the answer is the Galerkin film's (:mod:`.galerkin`: the
-film's own equilibrium and K, C, about 3 ms a row) plus the networks' correction: they learn the solver's
+film's own equilibrium and K, C, about 1.6 ms a row) plus the networks' correction: they learn the solver's
 targets minus the film's, from the groups and the film's answer.
 
 On disk: ``surrogate.json`` (format ``hydrobearing.general-surrogate/1``: domain, defaults, band scales,
