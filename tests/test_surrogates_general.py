@@ -246,6 +246,16 @@ def test_config_refuses_adaptive_rounds_without_the_ensemble():
         config_from_dict({"data": {"dataset": "d"}, "surrogates": ["nn"], "adaptive": {"rounds": 1}})
 
 
+@pytest.mark.parametrize(
+    ("key", "value", "message"), [("members", 1, "adaptive.members"), ("max_epochs", 0, "adaptive.max_epochs")]
+)
+def test_config_refuses_a_picking_model_it_cannot_fit(key, value, message):
+    from hydrobearing.surrogates.config import config_from_dict
+
+    with pytest.raises(InvalidParameterError, match=message):
+        config_from_dict({"data": {"dataset": "d"}, "surrogates": ["ensemble"], "adaptive": {"rounds": 1, key: value}})
+
+
 def test_config_takes_the_ensemble_beside_other_kinds_with_its_own_network():
     from hydrobearing.surrogates.config import config_from_dict
 
@@ -387,7 +397,8 @@ def test_uq_report_shows_the_surrogate_error_share(model, tmp_path):
 
 def test_adaptive_rounds_add_solved_rows_and_compare_with_plain_lhs(tmp_path):
     """[adaptive]: one round on a tiny general dataset (32 x 8 grid) solves the picked candidates, adds them to
-    the training rows, refits, and scores a plain-LHS fit of the same size beside it; the curve is drawn."""
+    the training rows, refits, and scores a plain-LHS fit of the same size beside it; the curve is drawn. The
+    model that only picks the samples is the cheaper one ``[adaptive] members`` and ``max_epochs`` ask for."""
     from pathlib import Path
 
     from hydrobearing import datasets
@@ -408,12 +419,27 @@ def test_adaptive_rounds_add_solved_rows_and_compare_with_plain_lhs(tmp_path):
             "output_dir": str(tmp_path / "models"),
             "data": {"dataset": str(tmp_path / "data")},
             "split": {"validation": 0.2, "test": 0.2, "train_size": 20, "seed": 0},
-            "ensemble": {"members": 2, "seed": 0},
-            "nn": {"hidden_layers": [8, 8], "max_epochs": 3, "patience": 2, "optimizer": "lbfgs", "device": "cpu"},
-            "adaptive": {"rounds": 1, "samples_per_round": 6, "candidates": 40, "seed": 1, "workers": 1},
+            "ensemble": {"members": 3, "seed": 0},
+            "nn": {"hidden_layers": [8, 8], "max_epochs": 3, "patience": 5, "optimizer": "lbfgs", "device": "cpu"},
+            "adaptive": {
+                "rounds": 1,
+                "samples_per_round": 6,
+                "candidates": 40,
+                "seed": 1,
+                "workers": 1,
+                "members": 2,
+                "max_epochs": 1,
+            },
         }
     )
-    result = train_general(config, frame, tmp_path / "models", log=lambda _msg: None)
+    messages: list[str] = []
+    result = train_general(config, frame, tmp_path / "models", log=messages.append)
+    members = [m.strip() for m in messages if m.strip().startswith("member ")]
+    # the picking model: 2 members of 1 epoch; then the final model and the plain-LHS one: 3 of 3 epochs
+    assert members[:2] == ["member 1/2: 1 epochs, best 1", "member 2/2: 1 epochs, best 1"]
+    assert [m.split(":")[0] for m in members[2:]] == ["member 1/3", "member 2/3", "member 3/3"] * 2
+    assert all(m.split(": ")[1].startswith("3 epochs") for m in members[2:])
+    assert len(result["model"].ensemble_.members_) == 3
     curve = result["curve"]
     assert list(curve["stage"]) == ["initial", "adaptive 1", "plain lhs"]
     assert list(curve["train_size"]) == [20, 26, 26]

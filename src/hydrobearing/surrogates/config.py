@@ -39,6 +39,8 @@ Layout (every table optional except ``[data]``; see ``training/*.toml``)::
     candidates = 20000                 # LHS candidates over the dataset's box, scored by the ensemble spread
     seed = 1
     workers = 1
+    members = 2                        # the models that only pick samples (all but the last): members and
+    max_epochs = 40                    # epoch cap (default: the ensemble's own)
 
     [learning_curve]
     sizes = [100, 250, 500, 1000, 2000, 4000]   # empty: no learning curve
@@ -141,9 +143,17 @@ class AdaptiveConfig:
     candidates: int = 20000
     seed: int = 1
     workers: int = 1
+    # The models that only pick the next round's samples (all but the last): their members and epoch cap
+    # (default: the ensemble's own). Their spread needs only to find where the members disagree.
+    members: int | None = None
+    max_epochs: int | None = None
 
     def __post_init__(self) -> None:
         check_int("adaptive.rounds", self.rounds, 0, 100)
+        if self.members is not None:
+            check_int("adaptive.members", self.members, 2)
+        if self.max_epochs is not None:
+            check_int("adaptive.max_epochs", self.max_epochs, 1)
         check_int("adaptive.samples_per_round", self.samples_per_round, 1)
         check_int("adaptive.candidates", self.candidates, 1)
         check_int("adaptive.seed", self.seed, 0)

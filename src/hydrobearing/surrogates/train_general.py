@@ -7,7 +7,9 @@
    rows (:class:`~.general.GeneralSurrogate`);
 3. ``[adaptive]`` rounds: LHS candidates over the dataset's own box are scored by the members' disagreement
    (the largest spread of a K or C term against its matrix's largest entry, or of ε), the next samples drawn
-   with probability proportional to that score are solved, added to the train rows, and the ensemble refitted;
+   with probability proportional to that score are solved, added to the train rows, and the ensemble refitted
+   (the models that only pick samples, all but the last, may be cheaper: ``[adaptive] members`` and
+   ``max_epochs``);
 4. the test rows are scored per output (R², NRMSE) and per point (:func:`~.metrics.point_errors`), with the
    coverage of the 95 % band; figures and the model directory go to ``output_dir``.
 """
@@ -64,7 +66,8 @@ def evaluate(model: GeneralSurrogate, rows: pd.DataFrame, base: Mapping[str, Any
 
 def disagreement(model: GeneralSurrogate, query: pd.DataFrame) -> np.ndarray:
     """Per query row, the members' worst spread: a K or C term's std / the matrix's largest |entry|, or ε's
-    std / the goal on ε (so that one unit of score is one unit of the accuracy goal)."""
+    std / the goal on ε (so that one unit of score is one unit of the accuracy goal). A row whose Galerkin film
+    found no equilibrium scores 0: the model cannot learn it relative to the film."""
     mean, spread = model.mean_and_spread(query)
     out = groups.OUTPUTS
     k = [out.index(n) for n in groups.STIFFNESS]
@@ -72,7 +75,7 @@ def disagreement(model: GeneralSurrogate, query: pd.DataFrame) -> np.ndarray:
     score_k = spread[:, k].max(axis=1) / np.abs(mean[:, k]).max(axis=1) / metrics.GOAL["coefficient_p95"]
     score_c = spread[:, c].max(axis=1) / np.abs(mean[:, c]).max(axis=1) / metrics.GOAL["coefficient_p95"]
     score_e = spread[:, out.index("eccentricity_ratio")] / metrics.GOAL["eccentricity_max"]
-    return np.maximum.reduce([score_k, score_c, score_e])
+    return np.nan_to_num(np.maximum.reduce([score_k, score_c, score_e]), nan=0.0)
 
 
 def candidates(metadata: Mapping[str, Any], n: int, seed: int) -> pd.DataFrame:
@@ -118,10 +121,17 @@ def train_general(
     ens = dict(config.ensemble)
     domain = ens.get("domain")
 
-    def make() -> GeneralSurrogate:
+    adaptive = config.adaptive
+
+    def make(selection: bool) -> GeneralSurrogate:
+        members, network = int(ens.get("members", 5)), dict(config.ensemble_network)
+        if selection:  # a model that only picks the next round's samples
+            members = adaptive.members or members
+            if adaptive.max_epochs is not None:
+                network["max_epochs"] = adaptive.max_epochs
         return GeneralSurrogate(
-            int(ens.get("members", 5)),
-            config.ensemble_network,
+            members,
+            network,
             int(ens.get("seed", 0)),
             domain,
             workers=int(ens.get("workers", 1)),
@@ -130,9 +140,9 @@ def train_general(
             galerkin_film=bool(ens.get("galerkin_film", False)),
         )
 
-    def fit(train_rows: pd.DataFrame) -> tuple[GeneralSurrogate, float]:
+    def fit(train_rows: pd.DataFrame, selection: bool = False) -> tuple[GeneralSurrogate, float]:
         start = time.perf_counter()
-        model = make().fit(
+        model = make(selection).fit(
             train_rows,
             parts["validation"],
             base,
@@ -141,14 +151,16 @@ def train_general(
         return model, time.perf_counter() - start
 
     stages = f"{int(ens.get('position_members', 3))} position members, then " if ens.get("short_bearing") else ""
-    log(f"fitting {stages}{int(ens.get('members', 5))} members on {len(parts['train'])} rows")
+    selecting = adaptive.rounds > 0 and (adaptive.members is not None or adaptive.max_epochs is not None)
+    members = (adaptive.members or int(ens.get("members", 5))) if selecting else int(ens.get("members", 5))
+    what = " (the model picking the first round's samples)" if selecting else ""
+    log(f"fitting {stages}{members} members on {len(parts['train'])} rows{what}")
     train_rows = parts["train"]
-    model, fit_seconds = fit(train_rows)
+    model, fit_seconds = fit(train_rows, selection=adaptive.rounds > 0)
     result = evaluate(model, parts["test"], base)
     curve = [_curve_row("initial", len(train_rows), result)]
     log(f"round 0 ({len(train_rows)} rows): {metrics.format_goal(result['goal'])}")
     solve_seconds = 0.0
-    adaptive = config.adaptive
     plain_rows = train_rows
     for r in range(1, adaptive.rounds + 1):
         pool = candidates(metadata, adaptive.candidates, adaptive.seed + r)
@@ -165,7 +177,7 @@ def train_general(
         )
         train_rows = pd.concat([train_rows, new_ok], ignore_index=True)
         train_rows.attrs = dict(rows.attrs)
-        model, seconds = fit(train_rows)
+        model, seconds = fit(train_rows, selection=r < adaptive.rounds)
         fit_seconds += seconds
         result = evaluate(model, parts["test"], base)
         curve.append(_curve_row(f"adaptive {r}", len(train_rows), result))
