@@ -440,6 +440,8 @@ def test_adaptive_rounds_add_solved_rows_and_compare_with_plain_lhs(tmp_path):
     assert [m.split(":")[0] for m in members[2:]] == ["member 1/3", "member 2/3", "member 3/3"] * 2
     assert all(m.split(": ")[1].startswith("3 epochs") for m in members[2:])
     assert len(result["model"].ensemble_.members_) == 3
+    # the round's solved samples are kept beside the model
+    assert len(pd.read_parquet(tmp_path / "models" / "adaptive_rows.parquet")) == 6
     curve = result["curve"]
     assert list(curve["stage"]) == ["initial", "adaptive 1", "plain lhs"]
     assert list(curve["train_size"]) == [20, 26, 26]

@@ -162,9 +162,12 @@ def train_general(
     log(f"round 0 ({len(train_rows)} rows): {metrics.format_goal(result['goal'])}")
     solve_seconds = 0.0
     plain_rows = train_rows
+    added = []
     for r in range(1, adaptive.rounds + 1):
+        start = time.perf_counter()
         pool = candidates(metadata, adaptive.candidates, adaptive.seed + r)
         score = disagreement(model, query_from_rows(pool, base))
+        log(f"round {r}: scored {len(pool)} candidates in {time.perf_counter() - start:.0f} s")
         rng = np.random.default_rng(adaptive.seed + r)
         pick = rng.choice(len(pool), size=adaptive.samples_per_round, replace=False, p=score / score.sum())
         start = time.perf_counter()
@@ -175,6 +178,7 @@ def train_general(
             f"round {r}: solved {len(new)} candidates ({len(new) - len(new_ok)} failed) "
             f"in {time.perf_counter() - start:.0f} s"
         )
+        added.append(new)
         train_rows = pd.concat([train_rows, new_ok], ignore_index=True)
         train_rows.attrs = dict(rows.attrs)
         model, seconds = fit(train_rows, selection=r < adaptive.rounds)
@@ -197,6 +201,8 @@ def train_general(
             )
     output_dir = Path(output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
+    if added:  # the rounds' solved samples (failures too), as the dataset would hold them
+        pd.concat(added, ignore_index=True).to_parquet(output_dir / "adaptive_rows.parquet", index=False)
     record = {
         "dataset": {
             "path": config.data.dataset,
