@@ -84,7 +84,10 @@ def candidates(metadata: Mapping[str, Any], n: int, seed: int) -> pd.DataFrame:
     from ..datasets.spec import load_spec
 
     spec = load_spec(metadata["spec"], check_cases=False)
-    spec = dataclasses.replace(spec, design=dataclasses.replace(spec.design, method="lhs", samples=n, seed=seed))
+    # Plain LHS: the candidates are scored, not solved, so they need no space-filling optimization, whose cost
+    # grows faster than n (random-cd: 220 s for 60,000 candidates in six dimensions, 14 s for 8,000).
+    design = dataclasses.replace(spec.design, method="lhs", samples=n, seed=seed, optimization="none")
+    spec = dataclasses.replace(spec, design=design)
     return design_inputs(spec)
 
 
