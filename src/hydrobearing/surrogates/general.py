@@ -15,7 +15,7 @@ With ``galerkin_film=True`` (the shipped model) the answer is the Galerkin film'
 film's own equilibrium and K, C, about 1.6 ms a row) plus the networks' correction: they learn the solver's
 targets minus the film's, from the groups and the film's answer.
 
-On disk: ``surrogate.json`` (format ``hydrobearing.general-surrogate/1``: domain, defaults, band scales,
+On disk: ``surrogate.json`` (format ``hydrobearing.general-surrogate/1``: domain, defaults, band scales and offsets,
 training record, the film's settings), ``ensemble/`` (the members' JSON and torch weights, loaded
 ``weights_only``) and, for the two-stage model, ``position/`` (the first stage, the same way); no pickle.
 """
