@@ -246,6 +246,23 @@ def test_config_refuses_adaptive_rounds_without_the_ensemble():
         config_from_dict({"data": {"dataset": "d"}, "surrogates": ["nn"], "adaptive": {"rounds": 1}})
 
 
+def test_disagreement_scores_a_failed_film_zero():
+    """A candidate whose Galerkin film found no equilibrium (NaN answer) scores 0: it cannot be learnt relative
+    to the film, and a NaN would poison the draw's probabilities."""
+    from hydrobearing.surrogates.train_general import disagreement
+
+    class Fake:
+        def mean_and_spread(self, query):
+            mean = np.ones((2, len(groups.OUTPUTS)))
+            spread = np.full((2, len(groups.OUTPUTS)), 0.01)
+            mean[1], spread[1] = np.nan, np.nan
+            return mean, spread
+
+    score = disagreement(Fake(), pd.DataFrame({"speed": [1.0, 2.0]}))
+    assert score[1] == 0.0
+    assert score[0] == pytest.approx(0.01 / metrics.GOAL["eccentricity_max"])
+
+
 @pytest.mark.parametrize(
     ("key", "value", "message"), [("members", 1, "adaptive.members"), ("max_epochs", 0, "adaptive.max_epochs")]
 )

@@ -172,7 +172,9 @@ def train_general(
         score = disagreement(model, query_from_rows(pool, base))
         log(f"round {r}: scored {len(pool)} candidates in {time.perf_counter() - start:.0f} s")
         rng = np.random.default_rng(adaptive.seed + r)
-        pick = rng.choice(len(pool), size=adaptive.samples_per_round, replace=False, p=score / score.sum())
+        # Where no candidate scores (every film failed, or the members agree exactly), draw them uniformly.
+        weights = score / score.sum() if score.sum() > 0 else None
+        pick = rng.choice(len(pool), size=adaptive.samples_per_round, replace=False, p=weights)
         start = time.perf_counter()
         new = solve_rows(pool.iloc[np.sort(pick)].reset_index(drop=True), base, adaptive.workers)
         solve_seconds += time.perf_counter() - start
