@@ -182,12 +182,12 @@ def band_model(
         e, s = np.abs(error[:, j]) / size[:, j], spread[:, j] / size[:, j]
         edges = np.quantile(s, np.linspace(0.0, 1.0, bins + 1)[1:-1])
         which = np.searchsorted(edges, s, side="right")
-        members = [which == k for k in range(bins) if np.any(which == k)]
+        in_bin = [which == k for k in range(bins) if np.any(which == k)]
         best = (np.inf, 0.0, 0.0)
         # The spread's factor from none to beyond the scale-only band's; b covers what is left.
         for a in np.concatenate([[0.0], np.quantile(ratio[:, j], BAND_LEVEL) * np.geomspace(1e-3, 3.0, 71)]):
             left = e - a * s
-            b = max(0.0, np.quantile(left, BAND_LEVEL), *(np.quantile(left[k], BAND_LEVEL) for k in members))
+            b = max(0.0, np.quantile(left, BAND_LEVEL), *(np.quantile(left[k], BAND_LEVEL) for k in in_bin))
             width = float(np.mean(a * s + b))
             if width < best[0]:
                 best = (width, a, b)

@@ -143,9 +143,9 @@ def train_general(
             galerkin_film=bool(ens.get("galerkin_film", False)),
         )
 
-    def fit(train_rows: pd.DataFrame, selection: bool = False) -> tuple[GeneralSurrogate, float]:
+    def fit(model: GeneralSurrogate, train_rows: pd.DataFrame) -> tuple[GeneralSurrogate, float]:
         start = time.perf_counter()
-        model = make(selection).fit(
+        model = model.fit(
             train_rows,
             parts["validation"],
             base,
@@ -154,12 +154,11 @@ def train_general(
         return model, time.perf_counter() - start
 
     stages = f"{int(ens.get('position_members', 3))} position members, then " if ens.get("short_bearing") else ""
-    selecting = adaptive.rounds > 0 and (adaptive.members is not None or adaptive.max_epochs is not None)
-    members = (adaptive.members or int(ens.get("members", 5))) if selecting else int(ens.get("members", 5))
-    what = " (the model picking the first round's samples)" if selecting else ""
-    log(f"fitting {stages}{members} members on {len(parts['train'])} rows{what}")
+    first = make(selection=adaptive.rounds > 0)
+    what = " (the model picking the first round's samples)" if adaptive.rounds > 0 else ""
+    log(f"fitting {stages}{first.members} members on {len(parts['train'])} rows{what}")
     train_rows = parts["train"]
-    model, fit_seconds = fit(train_rows, selection=adaptive.rounds > 0)
+    model, fit_seconds = fit(first, train_rows)
     result = evaluate(model, parts["test"], base)
     curve = [_curve_row("initial", len(train_rows), result)]
     log(f"round 0 ({len(train_rows)} rows): {metrics.format_goal(result['goal'])}")
@@ -186,7 +185,7 @@ def train_general(
         added.append(new)
         train_rows = pd.concat([train_rows, new_ok], ignore_index=True)
         train_rows.attrs = dict(rows.attrs)
-        model, seconds = fit(train_rows, selection=r < adaptive.rounds)
+        model, seconds = fit(make(selection=r < adaptive.rounds), train_rows)
         fit_seconds += seconds
         result = evaluate(model, parts["test"], base)
         curve.append(_curve_row(f"adaptive {r}", len(train_rows), result))
@@ -198,7 +197,7 @@ def train_general(
                 [parts["train"], spare.iloc[: len(train_rows) - len(parts["train"])]], ignore_index=True
             )
             plain_rows.attrs = dict(rows.attrs)
-            plain, _ = fit(plain_rows)
+            plain, _ = fit(make(selection=False), plain_rows)
             curve.append(_curve_row("plain lhs", len(plain_rows), evaluate(plain, parts["test"], base)))
             log(
                 f"plain LHS ({len(plain_rows)} rows): p95 {100 * curve[-1]['coefficient_p95']:.2f} %, "
