@@ -263,6 +263,51 @@ def test_disagreement_scores_a_failed_film_zero():
     assert score[0] == pytest.approx(0.01 / metrics.GOAL["eccentricity_max"])
 
 
+def test_nearest_error_scores_a_candidate_by_the_error_at_its_nearest_solved_row():
+    """``criterion = "disagreement_or_error"``: a candidate next to a solved row the model misses by 5 % of
+    kxx's matrix maximum scores 5 (in units of the goal's 1 % p95); one next to a row it answers exactly, 0.
+    Nearness is in the groups, each scaled to the solved rows' span."""
+    from hydrobearing.surrogates.general import query_from_rows
+    from hydrobearing.surrogates.train_general import nearest_error
+
+    base = {"bearing": {"geometry": "elliptical", "stator_radius": 0.05}, "fluid": {"viscosity": 0.05}}
+    base["operation"] = {"speed": 300.0}
+    inputs = pd.DataFrame(
+        {
+            "speed": 300.0,
+            "sommerfeld_number": [0.1, 0.3, 1.0, 2.0],
+            "clearance_ratio": 1e-3,
+            "length_to_diameter": [0.3, 0.5, 0.7, 0.9],
+            "preload": [0.0, 0.2, 0.4, 0.6],
+            "wear_ratio": 0.0,
+            "wear_angle_deg": 0.0,
+        }
+    )
+    truth = pd.DataFrame({n: np.linspace(1.0, 2.0, 4) for n in groups.OUTPUTS}, index=inputs.index).assign(
+        eccentricity_ratio=0.5
+    )
+    solved = pd.concat([inputs, truth], axis=1)
+    off = truth.copy()
+    off.loc[2, "kxx"] += 0.05 * truth.loc[2, list(groups.STIFFNESS)].abs().max()
+
+    class Fake:
+        def predict(self, query):
+            assert len(query) == len(solved)
+            return off
+
+    near = inputs.iloc[[2, 0]].reset_index(drop=True)
+    near["sommerfeld_number"] *= 1.01
+    score = nearest_error(Fake(), solved, base, query_from_rows(near, base))
+    assert score == pytest.approx([5.0, 0.0])
+
+
+def test_config_refuses_an_unknown_adaptive_criterion():
+    from hydrobearing.surrogates.config import config_from_dict
+
+    with pytest.raises(InvalidParameterError, match=r"adaptive.criterion.*disagreement_or_error"):
+        config_from_dict({"data": {"dataset": "d"}, "surrogates": ["ensemble"], "adaptive": {"criterion": "spread"}})
+
+
 @pytest.mark.parametrize(
     ("key", "value", "message"), [("members", 1, "adaptive.members"), ("max_epochs", 0, "adaptive.max_epochs")]
 )
@@ -446,6 +491,7 @@ def test_adaptive_rounds_add_solved_rows_and_compare_with_plain_lhs(tmp_path):
                 "workers": 1,
                 "members": 2,
                 "max_epochs": 1,
+                "criterion": "disagreement_or_error",
             },
         }
     )

@@ -41,6 +41,8 @@ Layout (every table optional except ``[data]``; see ``training/*.toml``)::
     workers = 1
     members = 2                        # the models that only pick samples (all but the last): members and
     max_epochs = 40                    # epoch cap (default: the ensemble's own)
+    criterion = "disagreement_or_error"   # or "disagreement" (default): also where the nearest solved row's
+                                          # error is large
 
     [learning_curve]
     sizes = [100, 250, 500, 1000, 2000, 4000]   # empty: no learning curve
@@ -134,6 +136,10 @@ class LearningCurveConfig:
             check_int("learning_curve.max_epochs", self.max_epochs, 1)
 
 
+#: What scores an adaptive round's candidates (docs/surrogates-general.md, "Adaptive sampling").
+ADAPTIVE_CRITERIA = ("disagreement", "disagreement_or_error")
+
+
 @dataclass(frozen=True)
 class AdaptiveConfig:
     """Adaptive sampling rounds of the general surrogate (none by default)."""
@@ -147,9 +153,13 @@ class AdaptiveConfig:
     # (default: the ensemble's own). Their spread needs only to find where the members disagree.
     members: int | None = None
     max_epochs: int | None = None
+    # What scores a candidate (ADAPTIVE_CRITERIA): the members' disagreement there, or the larger of that
+    # and the error the picking model makes at the nearest row already solved (train or validation).
+    criterion: str = "disagreement"
 
     def __post_init__(self) -> None:
         check_int("adaptive.rounds", self.rounds, 0, 100)
+        check_choice("adaptive.criterion", self.criterion, ADAPTIVE_CRITERIA)
         if self.members is not None:
             check_int("adaptive.members", self.members, 2)
         if self.max_epochs is not None:

@@ -6,7 +6,9 @@
 2. the deep ensemble is fitted on the train rows, early-stopped and its spread calibrated on the validation
    rows (:class:`~.general.GeneralSurrogate`);
 3. ``[adaptive]`` rounds: LHS candidates over the dataset's own box are scored by the members' disagreement
-   (the largest spread of a K or C term against its matrix's largest entry, or of ε), the next samples drawn
+   (the largest spread of a K or C term against its matrix's largest entry, or of ε) or, with ``criterion =
+   "disagreement_or_error"``, by the larger of that and the error at the nearest solved row (train or
+   validation: where the members agree on a wrong answer), the next samples drawn
    with probability proportional to that score are solved, added to the train rows, and the ensemble refitted
    (the models that only pick samples, all but the last, may be cheaper: ``[adaptive] members`` and
    ``max_epochs``);
@@ -76,6 +78,33 @@ def disagreement(model: GeneralSurrogate, query: pd.DataFrame) -> np.ndarray:
     score_c = spread[:, c].max(axis=1) / np.abs(mean[:, c]).max(axis=1) / metrics.GOAL["coefficient_p95"]
     score_e = spread[:, out.index("eccentricity_ratio")] / metrics.GOAL["eccentricity_max"]
     return np.nan_to_num(np.maximum.reduce([score_k, score_c, score_e]), nan=0.0)
+
+
+def nearest_error(
+    model: GeneralSurrogate, solved: pd.DataFrame, base: Mapping[str, Any], query: pd.DataFrame
+) -> np.ndarray:
+    """Per query row, the model's error at the nearest solved row, in the units of :func:`disagreement` (a K or
+    C term's error / its matrix's largest |entry| / the goal's p95, or ε's error / the goal on ε).
+
+    Nearest in the groups' features (:data:`~.groups.FEATURES`), each scaled to the solved rows' span. Why: the
+    members agree where they share a wrong correction (a cavitation zone that opens more sharply in the solver
+    than in the film, docs/surrogates-general.md); the rows already solved show where that is.
+    """
+    from scipy.spatial import cKDTree
+
+    errors = metrics.point_errors(solved, model.predict(query_from_rows(solved, base)))
+    worst = np.maximum.reduce(
+        [
+            errors["k_worst"].to_numpy() / metrics.GOAL["coefficient_p95"],
+            errors["c_worst"].to_numpy() / metrics.GOAL["coefficient_p95"],
+            errors["eccentricity_ratio"].to_numpy() / metrics.GOAL["eccentricity_max"],
+        ]
+    )
+    known = groups.features(query_from_rows(solved, base))
+    low, span = known.min(axis=0), np.ptp(known, axis=0)
+    span = np.where(span > 0, span, 1.0)
+    _, nearest = cKDTree((known - low) / span).query((groups.features(query) - low) / span)
+    return np.nan_to_num(worst[nearest], nan=0.0)
 
 
 def candidates(metadata: Mapping[str, Any], n: int, seed: int) -> pd.DataFrame:
@@ -168,7 +197,11 @@ def train_general(
     for r in range(1, adaptive.rounds + 1):
         start = time.perf_counter()
         pool = candidates(metadata, adaptive.candidates, adaptive.seed + r)
-        score = disagreement(model, query_from_rows(pool, base))
+        pool_query = query_from_rows(pool, base)
+        score = disagreement(model, pool_query)
+        if adaptive.criterion == "disagreement_or_error":
+            solved = pd.concat([train_rows, parts["validation"]], ignore_index=True)
+            score = np.maximum(score, nearest_error(model, solved, base, pool_query))
         log(f"round {r}: scored {len(pool)} candidates in {time.perf_counter() - start:.0f} s")
         rng = np.random.default_rng(adaptive.seed + r)
         # Where no candidate scores (every film failed, or the members agree exactly), draw them uniformly.
