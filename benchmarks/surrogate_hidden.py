@@ -9,7 +9,7 @@ predicted 95 % band; the worst points with their groups; and a figure of the wor
     python benchmarks/surrogate_hidden.py [--model pretrained] [--hidden data/general-hidden] [--out report/hidden]
 
 The main job's models are scored the same way on its own box: ``hydrobearing generate datasets/demo-hidden.toml
---out data/demo-hidden``, then ``--model report/models/ensemble --hidden data/demo-hidden --training-grid 96x24``
+--out data/demo-hidden``, then ``--model report/models/ensemble --hidden data/demo-hidden --training-grid 128x32``
 (or ``report/models/nn``, ``report/models/pce``).
 """
 

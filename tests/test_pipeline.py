@@ -24,7 +24,8 @@ def _shrunk(tmp: Path) -> tuple[Path, Path, Path]:
     """Copies of the demo inputs with their sizes cut down (everything else as shipped)."""
     data = (ROOT / DEFAULT_DATASET_SPEC).read_text()
     # 120 samples: the ensemble needs 10 validation rows.
-    data = data.replace("samples = 4000", "samples = 120").replace("n_theta = 96\nn_z = 24", "n_theta = 32\nn_z = 8")
+    assert "samples = 4000" in data and "n_theta = 128\nn_z = 32" in data
+    data = data.replace("samples = 4000", "samples = 120").replace("n_theta = 128\nn_z = 32", "n_theta = 32\nn_z = 8")
     (tmp / "datasets").mkdir()
     (tmp / "datasets" / "demo.toml").write_text(data)
     training = (ROOT / DEFAULT_TRAINING).read_text()
@@ -36,8 +37,13 @@ def _shrunk(tmp: Path) -> tuple[Path, Path, Path]:
         .replace("sizes = [100, 300, 600]", "sizes = [20]")
         .replace("max_epochs = 300", "max_epochs = 20")
         .replace("max_epochs = 700", "max_epochs = 20")
+        .replace("samples_per_round = 1200", "samples_per_round = 6")
+        .replace("candidates = 20000", "candidates = 60")
+        .replace("max_epochs = 150", "max_epochs = 20")
     )
-    assert training.count("max_epochs = 20") == 2  # the learning curve's and the ensemble's
+    # the learning curve's, the ensemble's and the adaptive round's picking model's
+    assert training.count("max_epochs = 20") == 3
+    assert "samples_per_round = 6" in training and "candidates = 60" in training
     (tmp / "training.toml").write_text(training)
     (tmp / "uq").mkdir()
     uq = (ROOT / DEFAULT_UQ).read_text()
@@ -81,6 +87,8 @@ def test_main_job_writes_every_stage_and_tracks_it(tmp_path):
     assert (out / "uq" / "report.md").is_file() and (out / "uq" / "histograms.png").is_file()
     assert list((out / "figures" / "dataset").glob("*.png"))
     assert set(json.loads((out / "timings.json").read_text())) == {"dataset", "surrogates", "uq"}
+    # training/demo.toml's adaptive round solved its picks and kept them beside the models
+    assert (out / "models" / "adaptive_rows.parquet").is_file()
     # uq/demo.toml asks the solver to answer where the band is wide: done when the best has error bars.
     uq_summary = json.loads((out / "uq" / "summary.json").read_text())
     refined = "refined by the solver" in uq_summary["evaluator"]
