@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from hydrobearing.errors import ArtifactError
@@ -110,3 +111,19 @@ def test_an_artifact_without_the_offset_scales_the_spread_alone(tmp_path):
     meta_path.write_text(json.dumps(meta))
     with pytest.raises(ArtifactError, match="band_offset"):
         GeneralSurrogate.load(directory)
+
+
+def test_point_errors_judge_each_term_against_its_matrix_largest_entry():
+    """The goal's measure, by hand: K = [[10, −40], [20, 5]] (largest |entry| 40), kxx off by 2 → 0.05; C's
+    largest |entry| 8, cyy off by −0.4 → 0.05; ε and φ absolutely."""
+    from hydrobearing.surrogates import metrics
+
+    true = pd.DataFrame(
+        [{"kxx": 10.0, "kxy": -40.0, "kyx": 20.0, "kyy": 5.0, "cxx": 8.0, "cxy": 1.0, "cyx": 1.0, "cyy": 4.0}]
+    ).assign(eccentricity_ratio=0.5, attitude_angle_deg=40.0)
+    predicted = true.assign(kxx=12.0, cyy=3.6, eccentricity_ratio=0.51, attitude_angle_deg=39.5)
+    e = metrics.point_errors(true, predicted).iloc[0]
+    assert e["kxx"] == pytest.approx(0.05) and e["kxy"] == 0.0 and e["k_worst"] == pytest.approx(0.05)
+    assert e["cyy"] == pytest.approx(0.05) and e["c_worst"] == pytest.approx(0.05)
+    assert e["eccentricity_ratio"] == pytest.approx(0.01) and e["attitude_angle_deg"] == pytest.approx(0.5)
+    assert metrics.matrix_scale(np.array([[10.0, -40.0, 20.0, 5.0]])) == pytest.approx([40.0])

@@ -35,7 +35,7 @@ from .._checks import check_choice, check_int
 from ..dynamics import galerkin_film
 from ..errors import ArtifactError, InvalidParameterError
 from ..names import GROUPS, INPUTS
-from . import _io, galerkin, groups, short_bearing
+from . import _io, galerkin, groups, metrics, short_bearing
 from .ensemble import Z95, EnsembleRegressor, band_model, mean_and_spread
 from .validation import check_fitted
 
@@ -590,7 +590,7 @@ def band_size(mean: np.ndarray) -> np.ndarray:
     size = np.ones_like(mean)
     for names in (groups.STIFFNESS, groups.DAMPING):
         idx = [groups.OUTPUTS.index(n) for n in names]
-        size[:, idx] = np.abs(mean[:, idx]).max(axis=1, keepdims=True)
+        size[:, idx] = metrics.matrix_scale(mean[:, idx])[:, None]
     h = groups.OUTPUTS.index("min_film")
     size[:, h] = np.abs(mean[:, h])
     return size

@@ -79,6 +79,12 @@ _K = ("kxx", "kxy", "kyx", "kyy")
 _C = ("cxx", "cxy", "cyx", "cyy")
 
 
+def matrix_scale(terms: np.ndarray) -> np.ndarray:
+    """Per row, the largest |entry| of a K or C matrix given as its four terms, shape (n, 4): what each term's
+    error is judged against (:data:`GOAL`), in the terms' unit."""
+    return np.abs(np.asarray(terms, dtype=float)).max(axis=1)
+
+
 def point_errors(true: pd.DataFrame, predicted: pd.DataFrame) -> pd.DataFrame:
     """Per row: each K and C term's |error| / max |entry| of the true matrix, |Δε| and |Δφ| (deg).
 
@@ -92,8 +98,7 @@ def point_errors(true: pd.DataFrame, predicted: pd.DataFrame) -> pd.DataFrame:
     for names, worst in ((_K, "k_worst"), (_C, "c_worst")):
         t = true[list(names)].to_numpy(dtype=float)
         p = predicted[list(names)].to_numpy(dtype=float)
-        scale = np.max(np.abs(t), axis=1, keepdims=True)
-        err = np.abs(p - t) / scale
+        err = np.abs(p - t) / matrix_scale(t)[:, None]
         out.update({n: err[:, j] for j, n in enumerate(names)})
         out[worst] = err.max(axis=1)
     for name in ("eccentricity_ratio", "attitude_angle_deg"):

@@ -68,7 +68,7 @@ def coefficient_band(predicted: pd.DataFrame) -> np.ndarray:
     (fraction; NaN where a band is unknown, inf for a band around an all-zero matrix)."""
     widest = np.zeros(len(predicted))
     for names in (STIFFNESS, DAMPING):
-        scale = np.abs(predicted[list(names)].to_numpy(dtype=float)).max(axis=1)
+        scale = metrics.matrix_scale(predicted[list(names)].to_numpy(dtype=float))
         half = (Z95 * predicted[[f"{n}_std" for n in names]].to_numpy(dtype=float)).max(axis=1)
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = np.where(scale > 0, half / scale, np.where(half == 0, 0.0, np.inf))

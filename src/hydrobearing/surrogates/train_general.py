@@ -74,8 +74,8 @@ def disagreement(model: GeneralSurrogate, query: pd.DataFrame) -> np.ndarray:
     out = groups.OUTPUTS
     k = [out.index(n) for n in groups.STIFFNESS]
     c = [out.index(n) for n in groups.DAMPING]
-    score_k = spread[:, k].max(axis=1) / np.abs(mean[:, k]).max(axis=1) / metrics.GOAL["coefficient_p95"]
-    score_c = spread[:, c].max(axis=1) / np.abs(mean[:, c]).max(axis=1) / metrics.GOAL["coefficient_p95"]
+    score_k = spread[:, k].max(axis=1) / metrics.matrix_scale(mean[:, k]) / metrics.GOAL["coefficient_p95"]
+    score_c = spread[:, c].max(axis=1) / metrics.matrix_scale(mean[:, c]) / metrics.GOAL["coefficient_p95"]
     score_e = spread[:, out.index("eccentricity_ratio")] / metrics.GOAL["eccentricity_max"]
     return np.nan_to_num(np.maximum.reduce([score_k, score_c, score_e]), nan=0.0)
 
