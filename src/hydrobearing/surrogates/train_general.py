@@ -88,7 +88,9 @@ def nearest_error(
 
     Nearest in the groups' features (:data:`~.groups.FEATURES`), each scaled to the solved rows' span. Why: the
     members agree where they share a wrong correction (a cavitation zone that opens more sharply in the solver
-    than in the film, docs/surrogates-general.md); the rows already solved show where that is.
+    than in the film, docs/surrogates-general.md); the rows already solved may show where that is. Measured on
+    the general surrogate, it did no better than the disagreement alone (docs/surrogates-general.md,
+    "Adaptive sampling"), so the shipped configs keep the default.
     """
     from scipy.spatial import cKDTree
 
