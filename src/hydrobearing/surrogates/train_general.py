@@ -74,10 +74,24 @@ def disagreement(model: GeneralSurrogate, query: pd.DataFrame) -> np.ndarray:
     out = groups.OUTPUTS
     k = [out.index(n) for n in groups.STIFFNESS]
     c = [out.index(n) for n in groups.DAMPING]
-    score_k = spread[:, k].max(axis=1) / metrics.matrix_scale(mean[:, k]) / metrics.GOAL["coefficient_p95"]
-    score_c = spread[:, c].max(axis=1) / metrics.matrix_scale(mean[:, c]) / metrics.GOAL["coefficient_p95"]
-    score_e = spread[:, out.index("eccentricity_ratio")] / metrics.GOAL["eccentricity_max"]
-    return np.nan_to_num(np.maximum.reduce([score_k, score_c, score_e]), nan=0.0)
+    return _in_goal_units(
+        spread[:, k].max(axis=1) / metrics.matrix_scale(mean[:, k]),
+        spread[:, c].max(axis=1) / metrics.matrix_scale(mean[:, c]),
+        spread[:, out.index("eccentricity_ratio")],
+    )
+
+
+def _in_goal_units(k: np.ndarray, c: np.ndarray, eccentricity: np.ndarray) -> np.ndarray:
+    """The adaptive score of a row from its K and C figures (fractions of the matrix's largest |entry|) and its
+    ε figure: the largest of them in units of the accuracy goal (K, C its p95, ε its maximum); NaN scores 0."""
+    score = np.maximum.reduce(
+        [
+            k / metrics.GOAL["coefficient_p95"],
+            c / metrics.GOAL["coefficient_p95"],
+            eccentricity / metrics.GOAL["eccentricity_max"],
+        ]
+    )
+    return np.nan_to_num(score, nan=0.0)
 
 
 def nearest_error(
@@ -94,19 +108,16 @@ def nearest_error(
     """
     from scipy.spatial import cKDTree
 
-    errors = metrics.point_errors(solved, model.predict(query_from_rows(solved, base)))
-    worst = np.maximum.reduce(
-        [
-            errors["k_worst"].to_numpy() / metrics.GOAL["coefficient_p95"],
-            errors["c_worst"].to_numpy() / metrics.GOAL["coefficient_p95"],
-            errors["eccentricity_ratio"].to_numpy() / metrics.GOAL["eccentricity_max"],
-        ]
+    solved_query = query_from_rows(solved, base)
+    errors = metrics.point_errors(solved, model.predict(solved_query))
+    worst = _in_goal_units(
+        errors["k_worst"].to_numpy(), errors["c_worst"].to_numpy(), errors["eccentricity_ratio"].to_numpy()
     )
-    known = groups.features(query_from_rows(solved, base))
+    known = groups.features(solved_query)
     low, span = known.min(axis=0), np.ptp(known, axis=0)
     span = np.where(span > 0, span, 1.0)
     _, nearest = cKDTree((known - low) / span).query((groups.features(query) - low) / span)
-    return np.nan_to_num(worst[nearest], nan=0.0)
+    return worst[nearest]
 
 
 def candidates(metadata: Mapping[str, Any], n: int, seed: int) -> pd.DataFrame:
