@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import shutil
+import time
 
 import numpy as np
 import pandas as pd
@@ -350,6 +351,9 @@ def test_members_fitted_side_by_side_are_the_members_fitted_in_turn():
     )
     np.testing.assert_array_equal(alone.predict_members(X), pooled.predict_members(X))
     assert told == [(1, 2), (2, 2)]  # told as each member finishes
+    # each member's fit CPU is counted in the process that ran it (the parent's clock does not see it)
+    assert all(m.fit_cpu_seconds_ > 0 for m in pooled.members_)
+    assert pooled.fit_cpu_seconds_ == pytest.approx(sum(m.fit_cpu_seconds_ for m in pooled.members_))
 
 
 def test_domain_defaults_to_the_design_box_in_the_groups():
@@ -496,7 +500,15 @@ def test_adaptive_rounds_add_solved_rows_and_compare_with_plain_lhs(tmp_path):
         }
     )
     messages: list[str] = []
+    spent = time.process_time()
     result = train_general(config, frame, tmp_path / "models", log=messages.append)
+    spent = time.process_time() - spent
+    # Everything ran in this process (workers = 1): the training's CPU is within this process's clock and
+    # counts each fit once; the adaptive solves are left out of it.
+    cpu = result["cpu_seconds"]
+    assert 0 < cpu["fits"] < cpu["total"] <= spent
+    assert cpu["total"] == pytest.approx(cpu["fits"] + cpu["main"])
+    assert any(m.startswith("training CPU: ") for m in messages)
     members = [m.strip() for m in messages if m.strip().startswith("member ")]
     # the picking model: 2 members of 1 epoch; then the final model and the plain-LHS one: 3 of 3 epochs
     assert members[:2] == ["member 1/2: 1 epochs, best 1", "member 2/2: 1 epochs, best 1"]

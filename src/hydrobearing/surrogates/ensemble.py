@@ -10,6 +10,7 @@ band holds 95 % of the errors there, in every decile of the spread.
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -89,6 +90,7 @@ class EnsembleRegressor:
             finally:
                 pool.close()
         self.members_ = fitted
+        self.fit_cpu_seconds_ = float(sum(getattr(m, "fit_cpu_seconds_", 0.0) for m in fitted))
         self.n_features_in_ = fitted[0].n_features_in_
         self.n_outputs_ = fitted[0].n_outputs_
         return self
@@ -136,7 +138,12 @@ def _fit_member(job: tuple) -> Any:
     from .nn import NeuralNetRegressor
 
     params, X, y, X_val, y_val = job
-    return NeuralNetRegressor(**params).fit(X, y, X_val, y_val)
+    start = time.process_time()
+    member = NeuralNetRegressor(**params).fit(X, y, X_val, y_val)
+    # The CPU of this process alone (its torch threads included): fits run in worker processes, whose CPU
+    # the parent's clock does not see, and the training budget is counted in CPU seconds.
+    member.fit_cpu_seconds_ = time.process_time() - start
+    return member
 
 
 def mean_and_spread(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

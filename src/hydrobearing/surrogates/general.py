@@ -336,6 +336,10 @@ class GeneralSurrogate:
             stages[1], y, stages_val[1], y_val, progress=progress
         )
         self.ensemble_ = ensemble
+        # CPU s of the members' fits, in whichever processes ran them (the position stage's too).
+        self.fit_cpu_seconds_ = ensemble.fit_cpu_seconds_ + (
+            self.position_.fit_cpu_seconds_ if self.position_ is not None else 0.0
+        )
         self.domain_ = domain
         # The case the rows were solved in (grid, film, cavitation, fixed inputs): what a re-solve of a query
         # needs (:mod:`.refine`).

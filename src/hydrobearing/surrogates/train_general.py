@@ -151,8 +151,14 @@ def train_general(
     dict
         ``model`` (GeneralSurrogate), ``model_dir``, ``sizes``, ``scores``, ``goal``, ``coverage``,
         ``errors`` (test, per point), ``curve`` (DataFrame: after each round), ``fit_seconds``,
-        ``solve_seconds`` (adaptive solves).
+        ``solve_seconds`` (adaptive solves), ``cpu_seconds`` (the training's CPU: ``fits``, the members'
+        fits in their processes; ``main``, this process without the adaptive solves; ``total``).
     """
+    # The training budget is counted in CPU seconds, the solves of the adaptive rounds apart (they are the
+    # dataset's work: generation's budget): this process's clock, less the solves when they run in it.
+    main_start = time.process_time()
+    solve_cpu = 0.0
+    fit_cpu = 0.0
 
     metadata = frame.attrs.get("metadata") or {}
     base = base_of(frame)
@@ -186,6 +192,7 @@ def train_general(
         )
 
     def fit(model: GeneralSurrogate, train_rows: pd.DataFrame) -> tuple[GeneralSurrogate, float]:
+        nonlocal fit_cpu
         start = time.perf_counter()
         model = model.fit(
             train_rows,
@@ -193,6 +200,7 @@ def train_general(
             base,
             progress=lambda k, n, m: log(f"  member {k}/{n}: {m.n_epochs_} epochs, best {m.best_epoch_}"),
         )
+        fit_cpu += model.fit_cpu_seconds_
         return model, time.perf_counter() - start
 
     stages = f"{int(ens.get('position_members', 3))} position members, then " if ens.get("short_bearing") else ""
@@ -220,9 +228,10 @@ def train_general(
         # Where no candidate scores (every film failed, or the members agree exactly), draw them uniformly.
         weights = score / score.sum() if score.sum() > 0 else None
         pick = rng.choice(len(pool), size=adaptive.samples_per_round, replace=False, p=weights)
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         new = solve_rows(pool.iloc[np.sort(pick)].reset_index(drop=True), base, adaptive.workers)
         solve_seconds += time.perf_counter() - start
+        solve_cpu += time.process_time() - start_cpu
         new_ok, _ = usable(new)
         log(
             f"round {r}: solved {len(new)} candidates ({len(new) - len(new_ok)} failed) "
@@ -249,6 +258,14 @@ def train_general(
                 f"plain LHS ({len(plain_rows)} rows): p95 {100 * curve[-1]['coefficient_p95']:.2f} %, "
                 f"max {100 * curve[-1]['coefficient_max']:.2f} %"
             )
+    main_cpu = time.process_time() - main_start - solve_cpu
+    # Only worker processes' fits run outside this clock; a fit in this process (workers = 1) is in both.
+    own_fits = fit_cpu if int(ens.get("workers", 1)) == 1 else 0.0
+    cpu = {"fits": fit_cpu, "main": main_cpu - own_fits, "total": fit_cpu + main_cpu - own_fits}
+    log(
+        f"training CPU: {cpu['total']:.0f} s (the members' fits {cpu['fits']:.0f} s, "
+        f"this process {cpu['main']:.0f} s; the adaptive solves apart)"
+    )
     output_dir = Path(output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
     if added:  # the rounds' solved samples (failures too), as the dataset would hold them
@@ -269,6 +286,7 @@ def train_general(
         "test_coverage_95": result["coverage"].to_dict(),
         "fit_seconds": fit_seconds,
         "adaptive_solve_seconds": solve_seconds,
+        "cpu_seconds": cpu,
     }
     model_dir = model.save(output_dir / "ensemble", extra=record)
     result["scores"].to_csv(output_dir / "ensemble_test_metrics.csv", index_label="output")
@@ -301,4 +319,5 @@ def train_general(
         "curve": curve_frame,
         "fit_seconds": fit_seconds,
         "solve_seconds": solve_seconds,
+        "cpu_seconds": cpu,
     }
