@@ -1,7 +1,8 @@
 """Adaptive sampling against plain LHS: general surrogates trained on more or fewer rows, scored on hidden points.
 
-Each ``--model`` is ``KIND=PATH``: KIND ``plain`` (rows of an LHS dataset only) or ``adaptive`` (LHS rows and
-samples an ``[adaptive]`` round picked where the members disagreed), PATH a saved general surrogate. Every
+Each ``--model`` is ``KIND=PATH``: KIND ``plain`` (rows of an LHS dataset only), ``adaptive`` (LHS rows and
+samples an ``[adaptive]`` round picked where the members disagreed) or ``adaptive2`` (two such rounds), PATH a
+saved general surrogate. Every
 model is scored on the same hidden points (fresh solver runs on a finer grid): per point the worst K or C
 term's error against its matrix's largest entry, its 95th percentile and maximum, and |Δε|, |Δφ|. Prints the
 table and draws both kinds' curves against the number of rows each was fitted on.
@@ -27,12 +28,16 @@ from hydrobearing import datasets
 from hydrobearing.surrogates import metrics
 from hydrobearing.surrogates.general import GeneralSurrogate, base_of, query_from_rows
 
-KINDS = {"plain": ("plain LHS", "C1", "s"), "adaptive": ("LHS + an adaptive round", "C0", "o")}
+KINDS = {
+    "plain": ("plain LHS", "C1", "s"),
+    "adaptive": ("LHS + an adaptive round", "C0", "o"),
+    "adaptive2": ("LHS + two adaptive rounds", "C2", "^"),
+}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--model", action="append", required=True, help="KIND=PATH, KIND plain or adaptive")
+    parser.add_argument("--model", action="append", required=True, help="KIND=PATH, KIND plain, adaptive or adaptive2")
     parser.add_argument("--hidden", default="data/general-hidden")
     parser.add_argument("--out", default="report/adaptive_curve.png")
     args = parser.parse_args()
@@ -71,7 +76,7 @@ def main() -> None:
         f"General surrogate on {len(hidden)} hidden points (160 × 40): adaptive rows against plain LHS", fontsize=9
     )
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=3)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=2)
     fig.tight_layout()
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
