@@ -6,6 +6,7 @@ bearing of another size, oil and speed than the training base case (the groups a
 
 from __future__ import annotations
 
+import json
 import math
 import shutil
 import time
@@ -383,6 +384,25 @@ def test_general_training_config_is_valid():
     config = load_config(Path(__file__).resolve().parents[1] / "training" / "general.toml")
     assert config.surrogates == ("ensemble",)
     assert config.ensemble["domain"]["sommerfeld"] == [0.03, 3.0]
+
+
+def test_the_packaged_model_is_what_the_training_config_trains_within_its_budgets():
+    """The artifact behind pretrained() records its training: the rows of training/general.toml's split plus
+    its adaptive rounds (none failed), within the issue's budgets of 30,000 solves and 20 minutes of CPU."""
+    from pathlib import Path
+
+    from hydrobearing.fileio.toml import read_toml
+    from hydrobearing.surrogates.config import load_config
+
+    root = Path(__file__).resolve().parents[1]
+    config = load_config(root / "training" / "general.toml")
+    samples = read_toml(root / "datasets" / "general.toml", "dataset spec")["design"]["samples"]
+    record = json.loads((root / "src/hydrobearing/surrogates/pretrained/general/surrogate.json").read_text())["record"]
+    sizes, rounds = record["sizes"], config.adaptive
+    assert sizes["rows"] == samples and sizes["failed"] == 0
+    assert sizes["train_final"] == sizes["train"] + rounds.rounds * rounds.samples_per_round
+    assert samples + rounds.rounds * rounds.samples_per_round <= 30_000
+    assert record["cpu_seconds"]["total"] <= 20 * 60
 
 
 # ---------------------------------------------------------------------------------------------- UQ

@@ -13,7 +13,10 @@
    (the models that only pick samples, all but the last, may be cheaper: ``[adaptive] members`` and
    ``max_epochs``);
 4. the test rows are scored per output (R², NRMSE) and per point (:func:`~.metrics.point_errors`), with the
-   coverage of the 95 % band; figures and the model directory go to ``output_dir``.
+   coverage of the 95 % band; figures and the model directory go to ``output_dir``;
+5. the training's CPU seconds are counted per process — the members' fits where they ran (worker processes),
+   this process less the adaptive solves (the dataset's work) — logged and kept in ``surrogate.json``
+   (``record.cpu_seconds``), the measure of the training budget.
 """
 
 from __future__ import annotations
