@@ -481,29 +481,32 @@ def test_uq_report_shows_the_surrogate_error_share(model, tmp_path):
     assert "surrogate_error_share" in report and "mean(σ_surrogate²) / var(output)" in report
 
 
-def test_adaptive_rounds_add_solved_rows_and_compare_with_plain_lhs(tmp_path):
-    """[adaptive]: one round on a tiny general dataset (32 x 8 grid) solves the picked candidates, adds them to
-    the training rows, refits, and scores a plain-LHS fit of the same size beside it; the curve is drawn. The
-    model that only picks the samples is the cheaper one ``[adaptive] members`` and ``max_epochs`` ask for."""
+@pytest.fixture(scope="module")
+def adaptive_data(tmp_path_factory):
+    """A tiny general dataset (60 samples of datasets/general.toml on a 32 x 8 grid) for the adaptive rounds."""
     from pathlib import Path
 
     from hydrobearing import datasets
     from hydrobearing.fileio.toml import read_toml
-    from hydrobearing.surrogates.config import config_from_dict
-    from hydrobearing.surrogates.train_general import train_general
 
     root = Path(__file__).resolve().parents[1]
     data = read_toml(root / "datasets" / "general.toml", "dataset spec")
     data["base"]["grid"] = {"n_theta": 32, "n_z": 8}
     data["design"].update(samples=60, seed=3)
-    datasets.generate(datasets.load_spec(data), tmp_path / "data", workers=1, progress=False)
-    frame = datasets.load(tmp_path / "data")
-    config = config_from_dict(
+    out = tmp_path_factory.mktemp("adaptive") / "data"
+    datasets.generate(datasets.load_spec(data), out, workers=1, progress=False)
+    return out
+
+
+def _adaptive_config(data, out, **adaptive):
+    from hydrobearing.surrogates.config import config_from_dict
+
+    return config_from_dict(
         {
             "name": "tiny",
             "surrogates": ["ensemble"],
-            "output_dir": str(tmp_path / "models"),
-            "data": {"dataset": str(tmp_path / "data")},
+            "output_dir": str(out),
+            "data": {"dataset": str(data)},
             "split": {"validation": 0.2, "test": 0.2, "train_size": 20, "seed": 0},
             "ensemble": {"members": 3, "seed": 0},
             "nn": {"hidden_layers": [8, 8], "max_epochs": 3, "patience": 5, "optimizer": "lbfgs", "device": "cpu"},
@@ -515,10 +518,21 @@ def test_adaptive_rounds_add_solved_rows_and_compare_with_plain_lhs(tmp_path):
                 "workers": 1,
                 "members": 2,
                 "max_epochs": 1,
-                "criterion": "disagreement_or_error",
+                **adaptive,
             },
         }
     )
+
+
+def test_adaptive_rounds_add_solved_rows_and_compare_with_plain_lhs(tmp_path, adaptive_data):
+    """[adaptive]: one round on a tiny general dataset (32 x 8 grid) solves the picked candidates, adds them to
+    the training rows, refits, and scores a plain-LHS fit of the same size beside it; the curve is drawn. The
+    model that only picks the samples is the cheaper one ``[adaptive] members`` and ``max_epochs`` ask for."""
+    from hydrobearing import datasets
+    from hydrobearing.surrogates.train_general import train_general
+
+    frame = datasets.load(adaptive_data)
+    config = _adaptive_config(adaptive_data, tmp_path / "models", criterion="disagreement_or_error", stop_at_goal=True)
     messages: list[str] = []
     spent = time.process_time()
     result = train_general(config, frame, tmp_path / "models", log=messages.append)
@@ -548,3 +562,45 @@ def test_adaptive_rounds_add_solved_rows_and_compare_with_plain_lhs(tmp_path):
     from hydrobearing.surrogates.general import base_of
 
     assert load(result["model_dir"]).base_case_ == base_of(frame)
+    # the tiny model is far from the goal: stop_at_goal let the round run
+    assert result["rounds_run"] == 1 and not result["stopped_at_goal"]
+
+
+def test_adaptive_rounds_stop_once_the_goal_is_met(tmp_path, adaptive_data, monkeypatch):
+    """[adaptive] stop_at_goal: once a round's model meets the accuracy goal on the validation rows no more
+    samples are solved, and the final model (not the cheaper one that picks samples) is fitted on the rows so
+    far. A goal every model meets stands in for a model good enough; without the option the round runs."""
+    from hydrobearing import datasets
+    from hydrobearing.surrogates.train_general import train_general
+
+    frame = datasets.load(adaptive_data)
+    monkeypatch.setattr(
+        metrics,
+        "GOAL",
+        {"coefficient_p95": 1e9, "coefficient_max": 1e9, "eccentricity_max": 1e9, "attitude_deg_max": 1e9},
+    )
+    messages: list[str] = []
+    config = _adaptive_config(adaptive_data, tmp_path / "stop", rounds=3, stop_at_goal=True)
+    result = train_general(config, frame, tmp_path / "stop", log=messages.append)
+    assert result["rounds_run"] == 0 and result["stopped_at_goal"] and result["solve_seconds"] == 0
+    assert any(m.startswith("round 0's model meets the goal on the 12 validation rows") for m in messages)
+    members = [m.strip() for m in messages if m.strip().startswith("member ")]
+    # the picking model (2 members of 1 epoch), then the final one: 3 members of 3 epochs
+    assert [m.split(":")[0] for m in members] == ["member 1/2", "member 2/2", "member 1/3", "member 2/3", "member 3/3"]
+    assert len(result["model"].ensemble_.members_) == 3 and result["sizes"]["train"] == 20
+    assert list(result["curve"]["stage"]) == ["initial", "final"]
+    assert not (tmp_path / "stop" / "adaptive_rows.parquet").exists()
+    saved = json.loads((tmp_path / "stop" / "ensemble" / "surrogate.json").read_text())["record"]
+    assert saved["adaptive_rounds"] == {"run": 0, "stopped_at_goal": True}
+    # the same goal without the option: the round runs
+    config = _adaptive_config(adaptive_data, tmp_path / "all", rounds=1)
+    assert train_general(config, frame, tmp_path / "all", log=lambda m: None)["rounds_run"] == 1
+
+
+def test_stop_at_goal_is_a_boolean():
+    from hydrobearing.surrogates.config import config_from_dict
+
+    with pytest.raises(InvalidParameterError, match=r"adaptive\.stop_at_goal must be true or false; got 'yes'"):
+        config_from_dict(
+            {"data": {"dataset": "d"}, "surrogates": ["ensemble"], "adaptive": {"rounds": 1, "stop_at_goal": "yes"}}
+        )

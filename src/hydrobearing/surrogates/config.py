@@ -43,6 +43,8 @@ Layout (every table optional except ``[data]``; see ``training/*.toml``)::
     max_epochs = 40                    # epoch cap (default: the ensemble's own)
     criterion = "disagreement_or_error"   # or "disagreement" (default): also where the nearest solved row's
                                           # error is large
+    stop_at_goal = true                # no more rounds once a round's model meets the accuracy goal on the
+                                       # validation rows (default false: every round runs)
 
     [learning_curve]
     sizes = [100, 250, 500, 1000, 2000, 4000]   # empty: no learning curve
@@ -156,9 +158,14 @@ class AdaptiveConfig:
     # What scores a candidate (ADAPTIVE_CRITERIA): the members' disagreement there, or the larger of that
     # and the error the picking model makes at the nearest row already solved (train or validation).
     criterion: str = "disagreement"
+    # Stop adding rounds once a round's model meets the accuracy goal (metrics.GOAL) on the validation rows:
+    # rounds x samples_per_round is then a sample budget, spent only as far as the goal needs.
+    stop_at_goal: bool = False
 
     def __post_init__(self) -> None:
         check_int("adaptive.rounds", self.rounds, 0, 100)
+        if not isinstance(self.stop_at_goal, bool):
+            raise InvalidParameterError(f"adaptive.stop_at_goal must be true or false; got {self.stop_at_goal!r}")
         check_choice("adaptive.criterion", self.criterion, ADAPTIVE_CRITERIA)
         if self.members is not None:
             check_int("adaptive.members", self.members, 2)

@@ -11,7 +11,8 @@
    validation: where the members agree on a wrong answer), the next samples drawn
    with probability proportional to that score are solved, added to the train rows, and the ensemble refitted
    (the models that only pick samples, all but the last, may be cheaper: ``[adaptive] members`` and
-   ``max_epochs``);
+   ``max_epochs``); with ``stop_at_goal = true`` the rounds end as soon as a round's model meets the accuracy
+   goal (:data:`~.metrics.GOAL`) on the validation rows, and the final model is fitted on the rows so far;
 4. the test rows are scored per output (R², NRMSE) and per point (:func:`~.metrics.point_errors`), with the
    coverage of the 95 % band; figures and the model directory go to ``output_dir``;
 5. the training's CPU seconds are counted per process — the members' fits where they ran (worker processes),
@@ -154,8 +155,9 @@ def train_general(
     dict
         ``model`` (GeneralSurrogate), ``model_dir``, ``sizes``, ``scores``, ``goal``, ``coverage``,
         ``errors`` (test, per point), ``curve`` (DataFrame: after each round), ``fit_seconds``,
-        ``solve_seconds`` (adaptive solves), ``cpu_seconds`` (the training's CPU: ``fits``, the members'
-        fits in their processes; ``main``, this process without the adaptive solves; ``total``).
+        ``solve_seconds`` (adaptive solves), ``rounds_run``, ``stopped_at_goal`` (whether the rounds ended at
+        the goal), ``cpu_seconds`` (the training's CPU: ``fits``, the members' fits in their processes;
+        ``main``, this process without the adaptive solves; ``total``).
     """
     # The training budget is counted in CPU seconds, the solves of the adaptive rounds apart (they are the
     # dataset's work: generation's budget): this process's clock, less the solves when they run in it.
@@ -218,7 +220,18 @@ def train_general(
     solve_seconds = 0.0
     plain_rows = train_rows
     added = []
+    final = adaptive.rounds == 0  # whether `model` is the final model, not one that only picks samples
+    rounds_run, stopped_at_goal = 0, False
     for r in range(1, adaptive.rounds + 1):
+        if adaptive.stop_at_goal:
+            check = evaluate(model, parts["validation"], base)["goal"]
+            if check["meets_goal"]:
+                stopped_at_goal = True
+                log(
+                    f"round {r - 1}'s model meets the goal on the {len(parts['validation'])} validation rows: "
+                    f"no more rounds ({metrics.format_goal(check)})"
+                )
+                break
         start = time.perf_counter()
         pool = candidates(metadata, adaptive.candidates, adaptive.seed + r)
         pool_query = query_from_rows(pool, base)
@@ -245,6 +258,7 @@ def train_general(
         train_rows.attrs = dict(rows.attrs)
         model, seconds = fit(make(selection=r < adaptive.rounds), train_rows)
         fit_seconds += seconds
+        final, rounds_run = r == adaptive.rounds, r
         result = evaluate(model, parts["test"], base)
         curve.append(_curve_row(f"adaptive {r}", len(train_rows), result))
         log(f"round {r} ({len(train_rows)} rows): {metrics.format_goal(result['goal'])}")
@@ -261,6 +275,15 @@ def train_general(
                 f"plain LHS ({len(plain_rows)} rows): p95 {100 * curve[-1]['coefficient_p95']:.2f} %, "
                 f"max {100 * curve[-1]['coefficient_max']:.2f} %"
             )
+    # Stopped at the goal with a model that only picked samples: the final one is fitted on the rows so far
+    # (unless the picking models are the final form: then the same fit would come out again).
+    cheaper = adaptive.max_epochs is not None or adaptive.members not in (None, int(ens.get("members", 5)))
+    if not final and cheaper:
+        model, seconds = fit(make(selection=False), train_rows)
+        fit_seconds += seconds
+        result = evaluate(model, parts["test"], base)
+        curve.append(_curve_row("final", len(train_rows), result))
+        log(f"final ({len(train_rows)} rows): {metrics.format_goal(result['goal'])}")
     main_cpu = time.process_time() - main_start - solve_cpu
     # Only worker processes' fits run outside this clock; a fit in this process (workers = 1) is in both.
     own_fits = fit_cpu if int(ens.get("workers", 1)) == 1 else 0.0
@@ -289,6 +312,7 @@ def train_general(
         "test_coverage_95": result["coverage"].to_dict(),
         "fit_seconds": fit_seconds,
         "adaptive_solve_seconds": solve_seconds,
+        "adaptive_rounds": {"run": rounds_run, "stopped_at_goal": stopped_at_goal},
         "cpu_seconds": cpu,
     }
     model_dir = model.save(output_dir / "ensemble", extra=record)
@@ -322,5 +346,7 @@ def train_general(
         "curve": curve_frame,
         "fit_seconds": fit_seconds,
         "solve_seconds": solve_seconds,
+        "rounds_run": rounds_run,
+        "stopped_at_goal": stopped_at_goal,
         "cpu_seconds": cpu,
     }
