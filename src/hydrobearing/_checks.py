@@ -88,6 +88,13 @@ def check_int(name: str, value: Any, low: int, high: int | None = None) -> int:
     return v
 
 
+def check_bool(name: str, value: Any) -> bool:
+    """``value`` itself if it is a boolean (TOML true / false; not 0, 1 or a string), else one clear line."""
+    if not isinstance(value, bool):
+        raise InvalidParameterError(f"{name} must be true or false; got {value!r}")
+    return value
+
+
 def check_choice(name: str, value: Any, choices: Iterable[str]) -> str:
     """Check that ``value`` is one of ``choices``."""
     options = tuple(choices)

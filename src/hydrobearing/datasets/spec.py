@@ -49,7 +49,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .._checks import check_choice, check_int, check_keys, check_range
+from .._checks import check_bool, check_choice, check_int, check_keys, check_range
 from ..errors import HydrobearingError, InvalidParameterError
 from ..fileio.toml import in_file, read_toml
 from ..fileio.toml import table as table_of
@@ -290,9 +290,7 @@ def _build_spec(data: dict, root: Path, *, check_cases: bool) -> DatasetSpec:
     # The whole design (sample_id + inputs) is drawn and stored before any solve.
     check_table(f"design.samples = {design.samples}", design.samples, len(inputs) + 1)
     outputs = _table(data, "outputs", _OUTPUT_KEYS)
-    keep_pressure = outputs.get("pressure", False)
-    if not isinstance(keep_pressure, bool):
-        raise InvalidParameterError(f"outputs.pressure must be true or false; got {keep_pressure!r}")
+    keep_pressure = check_bool("outputs.pressure", outputs.get("pressure", False))
     run = _table(data, "run", _RUN_KEYS)
     chunk_size = check_int("run.chunk_size", run.get("chunk_size", DEFAULT_CHUNK_SIZE), 1)
     try:

@@ -71,7 +71,7 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import check_choice, check_int, check_keys, check_range
+from .._checks import check_bool, check_choice, check_int, check_keys, check_range
 from ..errors import InvalidParameterError
 from ..fileio.toml import in_file, read_toml
 from .base import DEFAULT_INPUTS, DEFAULT_LOG_INPUTS, KINDS
@@ -98,8 +98,7 @@ class DataConfig:
             raise InvalidParameterError(f"data.dataset must name a dataset directory; got {self.dataset!r}")
         for name in self.inputs:
             check_choice("data.inputs entry", name, INPUTS)
-        if not isinstance(self.dimensionless, bool):
-            raise InvalidParameterError(f"data.dimensionless must be true or false; got {self.dimensionless!r}")
+        check_bool("data.dimensionless", self.dimensionless)
         for name in self.log_inputs:
             if name not in self.inputs:
                 raise InvalidParameterError(f"data.log_inputs must be among data.inputs; got {name!r}")
@@ -164,8 +163,7 @@ class AdaptiveConfig:
 
     def __post_init__(self) -> None:
         check_int("adaptive.rounds", self.rounds, 0, 100)
-        if not isinstance(self.stop_at_goal, bool):
-            raise InvalidParameterError(f"adaptive.stop_at_goal must be true or false; got {self.stop_at_goal!r}")
+        check_bool("adaptive.stop_at_goal", self.stop_at_goal)
         check_choice("adaptive.criterion", self.criterion, ADAPTIVE_CRITERIA)
         if self.members is not None:
             check_int("adaptive.members", self.members, 2)
@@ -204,8 +202,7 @@ class TrackingConfig:
     alias: str = "best"
 
     def __post_init__(self) -> None:
-        if not isinstance(self.enabled, bool):
-            raise InvalidParameterError(f"tracking.enabled must be true or false; got {self.enabled!r}")
+        check_bool("tracking.enabled", self.enabled)
         if not isinstance(self.experiment, str) or not self.experiment:
             raise InvalidParameterError(f"tracking.experiment must be a non-empty string; got {self.experiment!r}")
         if not isinstance(self.alias, str) or not self.alias or not self.alias.replace("_", "").isalnum():
@@ -240,16 +237,12 @@ class TrainingConfig:
             check_int("ensemble.seed", self.ensemble["seed"], 0)
         if "workers" in self.ensemble:
             check_int("ensemble.workers", self.ensemble["workers"], 1)
-        if "short_bearing" in self.ensemble and not isinstance(self.ensemble["short_bearing"], bool):
-            raise InvalidParameterError(
-                f"ensemble.short_bearing must be true or false; got {self.ensemble['short_bearing']!r}"
-            )
+        if "short_bearing" in self.ensemble:
+            check_bool("ensemble.short_bearing", self.ensemble["short_bearing"])
         if "position_members" in self.ensemble:
             check_int("ensemble.position_members", self.ensemble["position_members"], 2)
-        if "galerkin_film" in self.ensemble and not isinstance(self.ensemble["galerkin_film"], bool):
-            raise InvalidParameterError(
-                f"ensemble.galerkin_film must be true or false; got {self.ensemble['galerkin_film']!r}"
-            )
+        if "galerkin_film" in self.ensemble:
+            check_bool("ensemble.galerkin_film", self.ensemble["galerkin_film"])
         if self.ensemble.get("galerkin_film") and self.ensemble.get("short_bearing"):
             raise InvalidParameterError(
                 "ensemble.short_bearing and ensemble.galerkin_film are two forms of the model: set one"

@@ -64,7 +64,7 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import check_choice, check_int, check_keys, check_positive, check_range
+from .._checks import check_bool, check_choice, check_int, check_keys, check_positive, check_range
 from ..errors import InvalidParameterError
 from ..fileio.toml import in_file, read_toml
 from ..names import COEFFICIENTS as _COEFFICIENTS
@@ -95,12 +95,6 @@ EVALUATORS = ("surrogate", "solver")
 #: Outputs every evaluator returns (dimensional, SI); ``min_film`` when the evaluator provides it.
 COEFFICIENTS = _COEFFICIENTS
 OUTPUTS = ("eccentricity_ratio", "attitude_angle_deg", *COEFFICIENTS, "min_film")
-
-
-def _check_bool(name: str, value: Any) -> bool:
-    if not isinstance(value, bool):
-        raise InvalidParameterError(f"{name} must be true or false; got {value!r}")
-    return value
 
 
 def _check_number(name: str, value: Any) -> float:
@@ -242,8 +236,8 @@ class EvaluatorSpec:
 
     def __post_init__(self) -> None:
         check_choice("evaluator.kind", self.kind, EVALUATORS)
-        _check_bool("evaluator.allow_outside", self.allow_outside)
-        _check_bool("evaluator.refine", self.refine)
+        check_bool("evaluator.allow_outside", self.allow_outside)
+        check_bool("evaluator.refine", self.refine)
         if self.model is not None:
             _check_text("evaluator.model", self.model)
         if self.scheduler is not None:
@@ -301,7 +295,7 @@ class SobolSpec:
     n_bootstrap: int = 200
 
     def __post_init__(self) -> None:
-        _check_bool("sobol.enabled", self.enabled)
+        check_bool("sobol.enabled", self.enabled)
         check_int("sobol.n_base", self.n_base, 16)
         if self.n_base & (self.n_base - 1):
             raise InvalidParameterError(f"sobol.n_base must be a power of two; got {self.n_base}")
@@ -343,7 +337,7 @@ class TrackingSpec:
     experiment: str = "hydrobearing-uq"
 
     def __post_init__(self) -> None:
-        _check_bool("tracking.enabled", self.enabled)
+        check_bool("tracking.enabled", self.enabled)
         if self.uri is not None:
             _check_text("tracking.uri", self.uri)
         _check_text("tracking.experiment", self.experiment)
