@@ -90,7 +90,7 @@ class EnsembleRegressor:
             finally:
                 pool.close()
         self.members_ = fitted
-        self.fit_cpu_seconds_ = float(sum(getattr(m, "fit_cpu_seconds_", 0.0) for m in fitted))
+        self.fit_cpu_seconds_ = float(sum(m.fit_cpu_seconds_ for m in fitted))
         self.n_features_in_ = fitted[0].n_features_in_
         self.n_outputs_ = fitted[0].n_outputs_
         return self

@@ -179,12 +179,17 @@ def train_general(
 
     adaptive = config.adaptive
 
-    def make(selection: bool) -> GeneralSurrogate:
+    def form(selection: bool) -> tuple[int, dict[str, Any]]:
+        """Members and network of the final model, or of one that only picks the next round's samples."""
         members, network = int(ens.get("members", 5)), dict(config.ensemble_network)
-        if selection:  # a model that only picks the next round's samples
+        if selection:
             members = adaptive.members or members
             if adaptive.max_epochs is not None:
                 network["max_epochs"] = adaptive.max_epochs
+        return members, network
+
+    def make(selection: bool) -> GeneralSurrogate:
+        members, network = form(selection)
         return GeneralSurrogate(
             members,
             network,
@@ -220,7 +225,6 @@ def train_general(
     solve_seconds = 0.0
     plain_rows = train_rows
     added = []
-    final = adaptive.rounds == 0  # whether `model` is the final model, not one that only picks samples
     rounds_run, stopped_at_goal = 0, False
     for r in range(1, adaptive.rounds + 1):
         if adaptive.stop_at_goal:
@@ -258,7 +262,7 @@ def train_general(
         train_rows.attrs = dict(rows.attrs)
         model, seconds = fit(make(selection=r < adaptive.rounds), train_rows)
         fit_seconds += seconds
-        final, rounds_run = r == adaptive.rounds, r
+        rounds_run = r
         result = evaluate(model, parts["test"], base)
         curve.append(_curve_row(f"adaptive {r}", len(train_rows), result))
         log(f"round {r} ({len(train_rows)} rows): {metrics.format_goal(result['goal'])}")
@@ -277,8 +281,7 @@ def train_general(
             )
     # Stopped at the goal with a model that only picked samples: the final one is fitted on the rows so far
     # (unless the picking models are the final form: then the same fit would come out again).
-    cheaper = adaptive.max_epochs is not None or adaptive.members not in (None, int(ens.get("members", 5)))
-    if not final and cheaper:
+    if rounds_run < adaptive.rounds and form(True) != form(False):
         model, seconds = fit(make(selection=False), train_rows)
         fit_seconds += seconds
         result = evaluate(model, parts["test"], base)
