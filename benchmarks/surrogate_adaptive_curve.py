@@ -2,10 +2,9 @@
 
 Each ``--model`` is ``KIND=PATH``: KIND ``plain`` (rows of an LHS dataset only), ``adaptive`` (LHS rows and
 samples an ``[adaptive]`` round picked where the members disagreed) or ``adaptive2`` (two such rounds), PATH a
-saved general surrogate. Every
-model is scored on the same hidden points (fresh solver runs on a finer grid): per point the worst K or C
-term's error against its matrix's largest entry, its 95th percentile and maximum, and |Δε|, |Δφ|. Prints the
-table and draws both kinds' curves against the number of rows each was fitted on.
+saved general surrogate. Every model is scored on the same hidden points (fresh solver runs on a finer grid):
+per point the worst K or C term's error against its matrix's largest entry, its 95th percentile and maximum,
+and |Δε|, |Δφ|. Prints the table and draws each kind's curves against the number of rows each was fitted on.
 
     python benchmarks/surrogate_adaptive_curve.py --model plain=models/a --model adaptive=models/b \\
         [--hidden data/general-hidden] [--out docs/surrogates-general-adaptive.png]
