@@ -14,6 +14,7 @@ import math
 import numpy as np
 import pytest
 
+from film_solver import solver
 from hydrobearing.dynamics import analytic, galerkin_film
 from hydrobearing.errors import InvalidParameterError
 from hydrobearing.surrogates.short_bearing import bore_deviation
@@ -65,26 +66,6 @@ def test_smoothing_is_a_regularization_of_the_reynolds_condition():
     assert 0.005 < sharp.eccentricity_ratio[0] - smooth.eccentricity_ratio[0] < 0.03
 
 
-def _solver(ld, s, m, wear, angle, cavitation="reynolds"):
-    """The 2D solver's ε, φ, K̄ and C̄ of the bearing with these groups (the datasets' rule for them), 128 × 32."""
-    from hydrobearing.case import solve_case
-    from hydrobearing.datasets.evaluate import case_for_sample
-
-    base = {
-        "bearing": {"geometry": "elliptical", "stator_radius": 0.05},
-        "fluid": {"viscosity": 0.05},
-        "operation": {"speed": 300.0},
-        "grid": {"n_theta": 128, "n_z": 32},
-        "model": {"film": "curved", "cavitation": cavitation},
-    }
-    groups = {"clearance_ratio": 1e-3, "length_to_diameter": ld, "preload": m, "wear_ratio": wear}
-    case = case_for_sample(base, {**groups, "wear_angle_deg": angle, "sommerfeld_number": s})
-    row = solve_case(case).to_row()
-    k = np.array([row[f"k{ij}_bar"] for ij in ("xx", "xy", "yx", "yy")])
-    c = np.array([row[f"c{ij}_bar"] for ij in ("xx", "xy", "yx", "yy")])
-    return row["eccentricity_ratio"], row["attitude_angle_deg"], k, c
-
-
 @pytest.mark.parametrize(
     ("ld", "s", "m", "wear", "angle", "k_tol", "c_tol"),
     [
@@ -98,7 +79,7 @@ def test_close_to_the_two_dimensional_solver(ld, s, m, wear, angle, k_tol, c_tol
     """The film (smoothed, as the surrogate uses it) against the finite-difference solver on 128 × 32: ε within
     0.002, φ within 0.5°, each K and C term within the stated share of its matrix's largest entry (about twice
     what was measured, in the comments)."""
-    eps, phi, k, c = _solver(ld, s, m, wear, angle)
+    eps, phi, k, c = solver(ld, s, m, wear, angle)
     eq = galerkin_film.equilibrium(bore(m, wear, angle), np.array([ld]), np.array([s]))
     assert eq.converged.all()
     assert eq.eccentricity_ratio[0] == pytest.approx(eps, abs=2e-3)
@@ -119,7 +100,7 @@ def test_gumbel_film_is_close_to_the_gumbel_solver(ld, s, m, wear, angle, tol):
     """With Gumbel cavitation (the full film, its negative pressure dropped) the film follows the solver's
     ``gumbel`` model, on the main job's bearing geometry (L/D 0.667, wear at 10°): ε within 0.005, φ within
     1°, K and C within the stated share of the matrix maximum; the Reynolds film would miss it by 6–42 %."""
-    eps, phi, k, c = _solver(ld, s, m, wear, angle, "gumbel")
+    eps, phi, k, c = solver(ld, s, m, wear, angle, "gumbel")
     eq = galerkin_film.equilibrium(bore(m, wear, angle), np.array([ld]), np.array([s]), cavitation="gumbel")
     assert eq.converged.all()
     assert eq.eccentricity_ratio[0] == pytest.approx(eps, abs=5e-3)

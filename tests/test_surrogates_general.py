@@ -227,7 +227,7 @@ def test_error_bars_cover_fresh_solver_runs(model):
 def test_hidden_points_meet_the_goal_and_the_band(model):
     """40 fresh points on a finer grid than the training data (160 x 40): the per-point goal and 90 % coverage.
     The shipped model meets both here (it failed this with its predecessors); on the 150 points of
-    benchmarks/surrogate_hidden.py two exceed the 3 % maximum (3.83 % and 3.74 %, docs/surrogates-general.md)."""
+    benchmarks/surrogate_hidden.py one exceeds the 3 % maximum (3.74 %, docs/surrogates-general.md)."""
     summary, share = score(model, hidden_points(40, seed=202), 160, 40)
     assert share >= GOAL_COVERAGE
     assert summary["meets_goal"], metrics.format_goal(summary)
