@@ -4,7 +4,8 @@ Why it exists: the general surrogate corrects the one-term film of :mod:`.galerk
 shape (1 − ζ²) lifts a cavitated dip all at once where the real film lifts it off the mid-plane first; its
 worst hidden point is there (docs/surrogates-general.md, "A better film as the base?"). This module answers
 how much closer more axial terms get, before anything is batched: ``benchmarks/galerkin_terms.py`` measures it
-on hidden points. It is not used by the surrogate (a batched form would cost about what the solver costs).
+on hidden points. It is not used by the surrogate: batched as it stands, four terms would cost more than the
+solver (docs/surrogates-general.md, the same section).
 
 Model (thin film, the bore's deviation given as for :mod:`.galerkin_film`; docs/conventions.md frame and
 signs). With H(θ) = 1 + δ(θ) − X cos θ − Y sin θ, ζ = 2 z / L and the pressure in units of μ ω R² / F²,
