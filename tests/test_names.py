@@ -76,9 +76,11 @@ def test_booleans_and_quoted_numbers_are_refused_naming_the_key(table, key, valu
         load_case(_with(table, **{key: value}))
 
 
-def test_a_degree_key_is_reported_in_degrees():
-    with pytest.raises(InvalidParameterError, match=r"wear_angle_deg must be in \[-180, 180\] deg; got 400"):
-        load_case(_with("bearing", wear_angle_deg=400.0, wear_depth=1e-5))
+@pytest.mark.parametrize("angle", [400.0, 120.0])
+def test_a_degree_key_is_reported_in_degrees(angle):
+    """120° passed the key's old range (±180°) and was refused later in radians under another name."""
+    with pytest.raises(InvalidParameterError, match=rf"wear_angle_deg must be in \[-90, 90\] deg; got {angle:g}"):
+        load_case(_with("bearing", wear_angle_deg=angle, wear_depth=1e-5))
 
 
 def test_case_file_errors_name_the_file(tmp_path):

@@ -156,6 +156,24 @@ def test_negative_clearance_is_refused_with_its_unit(model):
         model.predict({"clearance": -1e-5})
 
 
+def test_a_wear_deeper_than_the_bore_can_have_is_refused_in_the_query_units(model):
+    """Dufrane wear deeper than 2 × clearance cannot be built (geometry/profiles.py). The film used to refuse it
+    in its own scaled units (radius 1: "wear_depth must be in [0, 0.0032] m; got 0.02" for 1.7e-4 m); the
+    query names the row, the key and the range in metres."""
+    query = {"clearance": [8e-5, 8e-5], "wear_depth": [1e-5, 1.7e-4]}
+    with pytest.raises(
+        InvalidParameterError,
+        match=r"^query row 1: wear_depth must be in \[0, 2 × clearance\] = \[0, 0.00016\] m; got 0.00017$",
+    ):
+        model.predict(query)
+
+
+def test_a_wear_angle_on_the_upper_half_is_refused_in_degrees(model):
+    """The film used to refuse it in radians under another name ("wear_angle must be in [-1.5708, 1.5708] rad")."""
+    with pytest.raises(InvalidParameterError, match=r"^wear_angle_deg must be in \[-90, 90\] deg; got 120.0$"):
+        model.predict({"wear_angle_deg": 120.0})
+
+
 def test_outside_mode_is_checked(model):
     with pytest.raises(InvalidParameterError, match="outside must be one of"):
         model.predict({"load": 1000.0}, outside="ignore")

@@ -116,7 +116,8 @@ INPUTS: dict[str, Input] = {
         Input("length", "bearing", "m", 0.0, _INF, "neither", "bearing length", "L", "L/D, S", _MM),
         Input("preload", "bearing", "", 0.0, 1.0, "left", "preload", "m", "m"),
         Input("wear_depth", "bearing", "m", 0.0, _INF, "left", "wear depth", "d0", "d0/F", _MICRO),
-        Input("wear_angle_deg", "bearing", "deg", -180.0, 180.0, "both", "wear angle", "γ", "γ"),
+        # Dufrane wear from the bottom of the bore: beyond ±90° it would be on the upper half (geometry/profiles.py).
+        Input("wear_angle_deg", "bearing", "deg", -90.0, 90.0, "both", "wear angle", "γ", "γ"),
         Input("viscosity", "fluid", "Pa·s", 0.0, _INF, "neither", "viscosity", "μ", "S", Display("mPa·s", 1e3)),
         Input("density", "fluid", "kg/m³", 0.0, _INF, "neither", "density", "ρ"),
         Input("speed", "operation", "rad/s", 0.0, _INF, "neither", "rotor speed", "ω", "S"),

@@ -17,6 +17,11 @@ import numpy as np
 
 from .._checks import check_positive, check_range
 from ..errors import InvalidParameterError
+from ..names import INPUTS
+
+#: The deepest Dufrane wear, in clearances: the model removes material only within the clearance circle swept
+#: by the rotor, and d0 <= 2F keeps the worn arc from wrapping past the top of the bore.
+WEAR_DEPTH_LIMIT = 2.0
 
 
 @dataclass(frozen=True)
@@ -87,11 +92,12 @@ class Worn(Profile):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        # Dufrane's model removes material only within the clearance circle swept by the rotor: d0 <= 2F keeps
-        # the worn arc from wrapping past the top of the bore.
-        limit = 2.0 * self.clearance
+        limit = WEAR_DEPTH_LIMIT * self.clearance
         object.__setattr__(self, "depth", check_range("wear_depth", self.depth, 0.0, limit, unit="m"))
-        object.__setattr__(self, "angle", check_range("wear_angle", self.angle, -math.pi / 2, math.pi / 2, unit="rad"))
+        low, high = INPUTS["wear_angle_deg"].range[:2]
+        object.__setattr__(
+            self, "angle", check_range("wear_angle", self.angle, math.radians(low), math.radians(high), unit="rad")
+        )
 
     def deviation(self, theta: np.ndarray, z: np.ndarray) -> np.ndarray:
         theta = np.asarray(theta, float)

@@ -34,6 +34,7 @@ import pandas as pd
 from .._checks import check_choice, check_int
 from ..dynamics import galerkin_film
 from ..errors import ArtifactError, InvalidParameterError
+from ..geometry.profiles import WEAR_DEPTH_LIMIT
 from ..names import GROUPS, INPUTS
 from . import _io, galerkin, groups, metrics, short_bearing
 from .ensemble import Z95, EnsembleRegressor, band_model, mean_and_spread
@@ -362,7 +363,8 @@ class GeneralSurrogate:
         Raises
         ------
         InvalidParameterError
-            An unknown column, or a value outside its own valid range (named, with the range and unit).
+            An unknown column, a value outside its own valid range (named, with the range and unit), or a
+            wear depth deeper than the bore can have (2 × the row's clearance).
         """
         check_fitted(self, "defaults_")
         if isinstance(query, Mapping):
@@ -387,6 +389,14 @@ class GeneralSurrogate:
                 full[name] = values
             else:
                 full[name] = self.defaults_[name]
+        limit = WEAR_DEPTH_LIMIT * full["clearance"].to_numpy()
+        deep = full["wear_depth"].to_numpy() > limit
+        if np.any(deep):  # the bore itself cannot be built (geometry/profiles.py): refused, named in the query's units
+            row = int(np.flatnonzero(deep)[0])
+            raise InvalidParameterError(
+                f"query row {row}: wear_depth must be in [0, {WEAR_DEPTH_LIMIT:g} × clearance] = "
+                f"[0, {limit[row]:.6g}] m; got {float(full['wear_depth'].iloc[row])!r}"
+            )
         return full
 
     def outside(self, query: pd.DataFrame) -> np.ndarray:
