@@ -168,6 +168,15 @@ def test_a_wear_deeper_than_the_bore_can_have_is_refused_in_the_query_units(mode
         model.predict(query)
 
 
+def test_a_clearance_not_below_the_radius_is_refused_in_the_query_units(model):
+    """The film used to say "clearance must be in (0, 1) m (less than the stator radius); got 1.0" for 0.05 m."""
+    with pytest.raises(
+        InvalidParameterError,
+        match=r"^query row 0: clearance must be in \(0, stator_radius\) = \(0, 0.05\) m; got 0.05$",
+    ):
+        model.predict({"stator_radius": 0.05, "clearance": 0.05})
+
+
 def test_a_wear_angle_on_the_upper_half_is_refused_in_degrees(model):
     """The film used to refuse it in radians under another name ("wear_angle must be in [-1.5708, 1.5708] rad")."""
     with pytest.raises(InvalidParameterError, match=r"^wear_angle_deg must be in \[-90, 90\] deg; got 120.0$"):

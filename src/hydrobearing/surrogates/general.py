@@ -364,7 +364,7 @@ class GeneralSurrogate:
         ------
         InvalidParameterError
             An unknown column, a value outside its own valid range (named, with the range and unit), or a
-            wear depth deeper than the bore can have (2 × the row's clearance).
+            bore that cannot be built: a clearance not below the stator radius, a wear depth over 2 × clearance.
         """
         check_fitted(self, "defaults_")
         if isinstance(query, Mapping):
@@ -389,14 +389,7 @@ class GeneralSurrogate:
                 full[name] = values
             else:
                 full[name] = self.defaults_[name]
-        limit = WEAR_DEPTH_LIMIT * full["clearance"].to_numpy()
-        deep = full["wear_depth"].to_numpy() > limit
-        if np.any(deep):  # the bore itself cannot be built (geometry/profiles.py): refused, named in the query's units
-            row = int(np.flatnonzero(deep)[0])
-            raise InvalidParameterError(
-                f"query row {row}: wear_depth must be in [0, {WEAR_DEPTH_LIMIT:g} × clearance] = "
-                f"[0, {limit[row]:.6g}] m; got {float(full['wear_depth'].iloc[row])!r}"
-            )
+        _check_bore(full)
         return full
 
     def outside(self, query: pd.DataFrame) -> np.ndarray:
@@ -595,6 +588,30 @@ class GeneralSurrogate:
             raise ArtifactError(f"{directory / META}: base_case must be a table; got {type(base).__name__}")
         model.base_case_ = None if base is None else dict(base)
         return model
+
+
+def _check_bore(full: pd.DataFrame) -> None:
+    """Refuse rows whose bore cannot be built (geometry/profiles.py's rules), in the query's own units (m): the
+    film would refuse them in its scaled ones (radius 1), under ranges the user never gave."""
+    radius, clearance = full["stator_radius"].to_numpy(), full["clearance"].to_numpy()
+    depth, deepest = full["wear_depth"].to_numpy(), WEAR_DEPTH_LIMIT * full["clearance"].to_numpy()
+    rules = (
+        (
+            clearance >= radius,
+            lambda r: f"clearance must be in (0, stator_radius) = (0, {radius[r]:.6g}) m; got {float(clearance[r])!r}",
+        ),
+        (
+            depth > deepest,
+            lambda r: (
+                f"wear_depth must be in [0, {WEAR_DEPTH_LIMIT:g} × clearance] = [0, {deepest[r]:.6g}] m; "
+                f"got {float(depth[r])!r}"
+            ),
+        ),
+    )
+    for bad, message in rules:
+        if np.any(bad):
+            row = int(np.flatnonzero(bad)[0])
+            raise InvalidParameterError(f"query row {row}: {message(row)}")
 
 
 def band_size(mean: np.ndarray) -> np.ndarray:
