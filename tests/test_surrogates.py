@@ -270,6 +270,12 @@ def test_rows_outside_the_training_box_are_flagged(nn_model):
     impossible[3] = -1e-6  # a negative wear depth has no answer: refused, not flagged
     with pytest.raises(InvalidParameterError, match="wear_depth must be in"):
         nn_model.predict(np.array([impossible]))
+    # Deeper than the bore can have (2 × the 90 µm clearance): refused too, not extrapolated (it printed ε 13).
+    impossible[3] = 1e-3
+    with pytest.raises(
+        InvalidParameterError, match=r"^query row 1: wear_depth must be in \[0, 2 × clearance\] = \[0, 0.00018\] m"
+    ):
+        nn_model.predict(np.array([centre, impossible]))
 
 
 def test_surrogate_refuses_bad_queries(nn_model):

@@ -80,6 +80,32 @@ class Elliptical(Profile):
         return np.broadcast_to(r - self.radius, np.broadcast(theta, np.asarray(z)).shape)
 
 
+def unbuildable(radius: np.ndarray, clearance: np.ndarray, wear_depth: np.ndarray) -> tuple[int, str] | None:
+    """The first row whose bore cannot be built, and why in the row's own units (m); None if every row can.
+
+    The rules of :class:`Profile` and :class:`Worn`: clearance below the stator radius, wear depth at most
+    :data:`WEAR_DEPTH_LIMIT` × clearance. For callers that build many bores from dimensional rows (surrogate
+    queries), whose films are built in scaled units and would report those instead.
+    """
+    depth = np.asarray(wear_depth, dtype=float)
+    radius, clearance = (np.broadcast_to(np.asarray(a, dtype=float), depth.shape) for a in (radius, clearance))
+    deepest = WEAR_DEPTH_LIMIT * clearance
+    rules = (
+        (clearance >= radius, "clearance", lambda r: f"(0, stator_radius) = (0, {radius[r]:.6g}) m", clearance),
+        (
+            depth > deepest,
+            "wear_depth",
+            lambda r: f"[0, {WEAR_DEPTH_LIMIT:g} × clearance] = [0, {deepest[r]:.6g}] m",
+            depth,
+        ),
+    )
+    for bad, key, bounds, given in rules:
+        if np.any(bad):
+            row = int(np.flatnonzero(bad)[0])
+            return row, f"{key} must be in {bounds(row)}; got {float(given[row])!r}"
+    return None
+
+
 @dataclass(frozen=True)
 class Worn(Profile):
     """Dufrane wear of depth ``depth`` (m) at angle ``angle`` (rad) from the bottom towards +x.

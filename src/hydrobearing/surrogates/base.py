@@ -396,6 +396,14 @@ class BearingSurrogate:
                     spec.check(float(column[bad][0]))  # raises, naming the input and its range in its unit
             if name in self.log_inputs and np.any(column <= 0):
                 raise InvalidParameterError(f"{name} must be > 0 (it is scaled in log space); got {column.min():g}")
+        if "wear_depth" in self.inputs:  # a wear the bore cannot have (over 2 × clearance) has no answer either
+            from ..geometry.profiles import unbuildable
+
+            clearance = self._clearance_for(X, self.clearance_)
+            depth = X[:, list(self.inputs).index("wear_depth")]
+            found = None if np.isnan(clearance).any() else unbuildable(np.inf, clearance, depth)
+            if found is not None:
+                raise InvalidParameterError(f"query row {found[0]}: {found[1]}")
 
     def sobol_indices(self) -> pd.DataFrame:
         """First-order and total Sobol indices of each learned target, from the PCE coefficients.

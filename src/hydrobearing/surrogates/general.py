@@ -34,7 +34,7 @@ import pandas as pd
 from .._checks import check_choice, check_int
 from ..dynamics import galerkin_film
 from ..errors import ArtifactError, InvalidParameterError
-from ..geometry.profiles import WEAR_DEPTH_LIMIT
+from ..geometry.profiles import unbuildable
 from ..names import GROUPS, INPUTS
 from . import _io, galerkin, groups, metrics, short_bearing
 from .ensemble import Z95, EnsembleRegressor, band_model, mean_and_spread
@@ -591,27 +591,11 @@ class GeneralSurrogate:
 
 
 def _check_bore(full: pd.DataFrame) -> None:
-    """Refuse rows whose bore cannot be built (geometry/profiles.py's rules), in the query's own units (m): the
-    film would refuse them in its scaled ones (radius 1), under ranges the user never gave."""
-    radius, clearance = full["stator_radius"].to_numpy(), full["clearance"].to_numpy()
-    depth, deepest = full["wear_depth"].to_numpy(), WEAR_DEPTH_LIMIT * full["clearance"].to_numpy()
-    rules = (
-        (
-            clearance >= radius,
-            lambda r: f"clearance must be in (0, stator_radius) = (0, {radius[r]:.6g}) m; got {float(clearance[r])!r}",
-        ),
-        (
-            depth > deepest,
-            lambda r: (
-                f"wear_depth must be in [0, {WEAR_DEPTH_LIMIT:g} × clearance] = [0, {deepest[r]:.6g}] m; "
-                f"got {float(depth[r])!r}"
-            ),
-        ),
-    )
-    for bad, message in rules:
-        if np.any(bad):
-            row = int(np.flatnonzero(bad)[0])
-            raise InvalidParameterError(f"query row {row}: {message(row)}")
+    """Refuse rows whose bore cannot be built, in the query's own units (m): the film would refuse them in its
+    scaled ones (radius 1), under ranges the user never gave."""
+    found = unbuildable(full["stator_radius"].to_numpy(), full["clearance"].to_numpy(), full["wear_depth"].to_numpy())
+    if found is not None:
+        raise InvalidParameterError(f"query row {found[0]}: {found[1]}")
 
 
 def band_size(mean: np.ndarray) -> np.ndarray:
