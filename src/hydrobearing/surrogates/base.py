@@ -23,6 +23,7 @@ import pandas as pd
 
 from .._checks import check_choice, check_positive
 from ..errors import ArtifactError, InvalidParameterError
+from ..geometry.profiles import unbuildable
 from . import _io, basecase
 from .scaling import DEFAULT_OUTPUTS, REQUIRED_INPUTS, learned_name, to_dimensional, to_learned
 from .validation import check_fitted
@@ -397,8 +398,6 @@ class BearingSurrogate:
             if name in self.log_inputs and np.any(column <= 0):
                 raise InvalidParameterError(f"{name} must be > 0 (it is scaled in log space); got {column.min():g}")
         if "wear_depth" in self.inputs:  # a wear the bore cannot have (over 2 × clearance) has no answer either
-            from ..geometry.profiles import unbuildable
-
             clearance = self._clearance_for(X, self.clearance_)
             depth = X[:, list(self.inputs).index("wear_depth")]
             found = None if np.isnan(clearance).any() else unbuildable(np.inf, clearance, depth)
