@@ -90,19 +90,13 @@ def unbuildable(radius: np.ndarray, clearance: np.ndarray, wear_depth: np.ndarra
     depth = np.asarray(wear_depth, dtype=float)
     radius, clearance = (np.broadcast_to(np.asarray(a, dtype=float), depth.shape) for a in (radius, clearance))
     deepest = WEAR_DEPTH_LIMIT * clearance
-    rules = (
-        (clearance >= radius, "clearance", lambda r: f"(0, stator_radius) = (0, {radius[r]:.6g}) m", clearance),
-        (
-            depth > deepest,
-            "wear_depth",
-            lambda r: f"[0, {WEAR_DEPTH_LIMIT:g} × clearance] = [0, {deepest[r]:.6g}] m",
-            depth,
-        ),
-    )
-    for bad, key, bounds, given in rules:
-        if np.any(bad):
-            row = int(np.flatnonzero(bad)[0])
-            return row, f"{key} must be in {bounds(row)}; got {float(given[row])!r}"
+    if np.any(clearance >= radius):
+        r = int(np.flatnonzero(clearance >= radius)[0])
+        return r, f"clearance must be in (0, stator_radius) = (0, {radius[r]:.6g}) m; got {float(clearance[r])!r}"
+    if np.any(depth > deepest):
+        r = int(np.flatnonzero(depth > deepest)[0])
+        bounds = f"[0, {WEAR_DEPTH_LIMIT:g} × clearance] = [0, {deepest[r]:.6g}] m"
+        return r, f"wear_depth must be in {bounds}; got {float(depth[r])!r}"
     return None
 
 

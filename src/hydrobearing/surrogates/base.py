@@ -23,10 +23,9 @@ import pandas as pd
 
 from .._checks import check_choice, check_positive
 from ..errors import ArtifactError, InvalidParameterError
-from ..geometry.profiles import unbuildable
 from . import _io, basecase
 from .scaling import DEFAULT_OUTPUTS, REQUIRED_INPUTS, learned_name, to_dimensional, to_learned
-from .validation import check_fitted
+from .validation import check_bores, check_fitted
 
 KINDS = ("nn", "pce")
 FORMAT = "hydrobearing.surrogate/1"
@@ -397,12 +396,12 @@ class BearingSurrogate:
                     spec.check(float(column[bad][0]))  # raises, naming the input and its range in its unit
             if name in self.log_inputs and np.any(column <= 0):
                 raise InvalidParameterError(f"{name} must be > 0 (it is scaled in log space); got {column.min():g}")
-        if "wear_depth" in self.inputs:  # a wear the bore cannot have (over 2 × clearance) has no answer either
+        if "wear_depth" in self.inputs:
+            # A wear the bore cannot have (over 2 × clearance) has no answer either; the radius is the one
+            # bearing's, which the query does not give (so no radius rule here).
             clearance = self._clearance_for(X, self.clearance_)
-            depth = X[:, list(self.inputs).index("wear_depth")]
-            found = None if np.isnan(clearance).any() else unbuildable(np.inf, clearance, depth)
-            if found is not None:
-                raise InvalidParameterError(f"query row {found[0]}: {found[1]}")
+            if not np.isnan(clearance).any():
+                check_bores(np.inf, clearance, X[:, list(self.inputs).index("wear_depth")])
 
     def sobol_indices(self) -> pd.DataFrame:
         """First-order and total Sobol indices of each learned target, from the PCE coefficients.

@@ -34,11 +34,10 @@ import pandas as pd
 from .._checks import check_choice, check_int
 from ..dynamics import galerkin_film
 from ..errors import ArtifactError, InvalidParameterError
-from ..geometry.profiles import unbuildable
 from ..names import GROUPS, INPUTS
 from . import _io, galerkin, groups, metrics, short_bearing
 from .ensemble import Z95, EnsembleRegressor, band_model, mean_and_spread
-from .validation import check_fitted
+from .validation import check_bores, check_fitted
 
 FORMAT = "hydrobearing.general-surrogate/1"
 META = "surrogate.json"
@@ -389,7 +388,7 @@ class GeneralSurrogate:
                 full[name] = values
             else:
                 full[name] = self.defaults_[name]
-        _check_bore(full)
+        check_bores(full["stator_radius"].to_numpy(), full["clearance"].to_numpy(), full["wear_depth"].to_numpy())
         return full
 
     def outside(self, query: pd.DataFrame) -> np.ndarray:
@@ -588,14 +587,6 @@ class GeneralSurrogate:
             raise ArtifactError(f"{directory / META}: base_case must be a table; got {type(base).__name__}")
         model.base_case_ = None if base is None else dict(base)
         return model
-
-
-def _check_bore(full: pd.DataFrame) -> None:
-    """Refuse rows whose bore cannot be built, in the query's own units (m): the film would refuse them in its
-    scaled ones (radius 1), under ranges the user never gave."""
-    found = unbuildable(full["stator_radius"].to_numpy(), full["clearance"].to_numpy(), full["wear_depth"].to_numpy())
-    if found is not None:
-        raise InvalidParameterError(f"query row {found[0]}: {found[1]}")
 
 
 def band_size(mean: np.ndarray) -> np.ndarray:

@@ -1,4 +1,5 @@
-"""Checks shared by the regressors: fitted state and training arrays (the estimator contract of STYLE).
+"""Checks shared by the regressors and surrogates: fitted state, training arrays (the estimator contract of
+STYLE) and query rows whose bore cannot be built.
 
 Kept below :mod:`.base`, :mod:`.nn` and :mod:`.pce` so the regressors need not import the surrogate that
 loads them.
@@ -11,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidParameterError, NotFittedError
+from ..geometry.profiles import unbuildable
 
 
 def check_fitted(estimator: Any, attribute: str) -> None:
@@ -37,3 +39,12 @@ def check_xy(X: Any, y: Any) -> tuple[np.ndarray, np.ndarray]:
         if not np.all(np.isfinite(a)):
             raise InvalidParameterError(f"{name} must be finite; got {int(np.sum(~np.isfinite(a)))} NaN/inf")
     return X, y
+
+
+def check_bores(radius: Any, clearance: Any, wear_depth: Any) -> None:
+    """Refuse query rows whose bore cannot be built (:func:`~hydrobearing.geometry.profiles.unbuildable`), in
+    the query's own units (m), naming the row: a film built in scaled units would report those instead, and a
+    network would extrapolate."""
+    found = unbuildable(radius, clearance, wear_depth)
+    if found is not None:
+        raise InvalidParameterError(f"query row {found[0]}: {found[1]}")
