@@ -39,14 +39,9 @@ def bores(X: np.ndarray) -> np.ndarray:
 
 
 def answer_frame(eps, phi, k_bar, c_bar, h_bar, query: pd.DataFrame) -> pd.DataFrame:
-    """Dimensionless film answers as the solver's dimensional outputs (K N/m, C N·s/m)."""
-    load, clearance, speed = (query[n].to_numpy(dtype=float) for n in ("load", "clearance", "speed"))
-    out = {"eccentricity_ratio": eps, "attitude_angle_deg": phi, "min_film": h_bar * clearance}
-    for j, name in enumerate(groups.STIFFNESS):
-        out[name] = k_bar[:, j] * load / clearance
-    for j, name in enumerate(groups.DAMPING):
-        out[name] = c_bar[:, j] * load / (clearance * speed)
-    return pd.DataFrame(out)
+    """Dimensionless film answers as the solver's dimensional outputs (K N/m, C N·s/m), by the groups' rule."""
+    learned = np.column_stack([eps, phi, groups.size_and_shape(k_bar), groups.size_and_shape(c_bar), h_bar])
+    return pd.DataFrame(groups.outputs(learned, query), columns=list(groups.OUTPUTS))
 
 
 def _one(args: tuple) -> tuple:
