@@ -2,16 +2,19 @@
 
 The general surrogate corrects the one-term Galerkin film (dynamics/galerkin_film.py); its worst hidden point
 is where that film's single axial shape merges two pressure zones later than the real film. This script solves
-each hidden point's film with 1, 2, … axial terms (dynamics/galerkin_terms.py, sharp Reynolds cavitation, one
-bearing at a time, started from the batched film's equilibrium) and, beside them, the batched smoothed film the
-surrogate uses. It prints, against the hidden points' solver answers, the goal's figures (each K and C term
-against its matrix's largest entry: median, 95th percentile and maximum over all terms; max |Δε|, |Δφ|), the
-points over 3 %, the CPU a bearing, and the worst points' term errors side by side.
+each hidden point's film with 1, 2, … axial terms (dynamics/galerkin_terms.py, Reynolds cavitation sharp and
+smoothed as the surrogate's film is, one bearing at a time, started from the batched film's equilibrium) and,
+beside them, the batched smoothed film the surrogate uses. It prints, against the hidden points' solver
+answers, the goal's figures (each K and C term against its matrix's largest entry: median, 95th percentile and
+maximum over all terms; max |Δε|, |Δφ|), the points over 3 %, the CPU a bearing, and the worst points' term
+errors side by side.
 
-    python benchmarks/galerkin_terms.py [--hidden data/general-hidden] [--terms 1,2,3,4] [--workers 2]
+    python benchmarks/galerkin_terms.py [--hidden data/general-hidden] [--terms 1,2,3,4]
+        [--cavitation sharp,smoothed] [--workers 2]
 
 Measured 25 December on the 150 general hidden points (docs/surrogates-general.md, "A better film as the
-base?"): p95 2.21, 1.38, 1.35, 1.13 % with 1–4 terms (the smoothed one-term film 1.97 %).
+base?"): sharp, p95 2.21, 1.38, 1.35, 1.13 % and max 16.2, 17.1, 16.8, 20.6 % with 1–4 terms; smoothed, four
+terms max 7.7 % (the batched smoothed one-term film: p95 1.97 %, max 16.0 %).
 """
 
 from __future__ import annotations
@@ -45,10 +48,10 @@ def answer_frame(eps, phi, k_bar, c_bar, h_bar, query: pd.DataFrame) -> pd.DataF
 
 
 def _one(args: tuple) -> tuple:
-    bore, ld, s, terms, start = args
+    bore, ld, s, terms, start, smoothing = args
     t0 = time.process_time()
     try:
-        eq = galerkin_terms.equilibrium(bore, ld, s, terms=terms, start=start)
+        eq = galerkin_terms.equilibrium(bore, ld, s, terms=terms, start=start, smoothing=smoothing)
     except ArithmeticError:
         return None, time.process_time() - t0
     answer = (eq.eccentricity_ratio, eq.attitude_angle_deg, eq.stiffness, eq.damping, eq.min_film)
@@ -59,6 +62,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--hidden", default="data/general-hidden", help="a solved dataset of hidden points")
     parser.add_argument("--terms", default="1,2,3,4", help="numbers of axial terms, comma-separated")
+    parser.add_argument(
+        "--cavitation", default="sharp,smoothed", help="Reynolds cavitation sharp and/or smoothed, comma-separated"
+    )
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     hidden = datasets.load(args.hidden)
@@ -86,14 +92,16 @@ def main() -> None:
         )
         rows.append(_row(name, hidden, answers, cost, worst))
     with ProcessPoolExecutor(args.workers) as pool:
-        for terms in (int(t) for t in args.terms.split(",")):
-            work = [(bore[i], ld[i], s[i], terms, start[i]) for i in range(len(X))]
+        films = [(c, int(t)) for c in args.cavitation.split(",") for t in args.terms.split(",")]
+        for cavitation, terms in films:
+            smoothing = {"sharp": None, "smoothed": galerkin_film.SMOOTHING}[cavitation]
+            work = [(bore[i], ld[i], s[i], terms, start[i], smoothing) for i in range(len(X))]
             results = list(pool.map(_one, work, chunksize=4))
             failed = [r[0] is None for r in results]
             blank = (np.nan, np.nan, np.full(4, np.nan), np.full(4, np.nan), np.nan)
             eps, phi, k, c, h = (np.array(v) for v in zip(*(r[0] or blank for r in results), strict=True))
             cost = float(np.mean([r[1] for r in results]))
-            name = f"{terms} term{'s' if terms > 1 else ''}, sharp (one bearing at a time)"
+            name = f"{terms} term{'s' if terms > 1 else ''}, {cavitation} (one bearing at a time)"
             answers = answer_frame(eps, phi, k, c, h, query)
             rows.append(_row(name, hidden, answers, cost, worst, failed=sum(failed)))
     table = pd.DataFrame(rows).set_index("film")

@@ -6,6 +6,8 @@
 - The two-dimensional finite-difference solver: more axial terms come closer at a worn elliptical bore where
   the one-term film's pressure zones part and the real film's do not.
 - Reynolds' squeeze operator is symmetric: C̄_xy = C̄_yx.
+- K and C are implicit derivatives: they must be the force's central differences.
+- Smoothed, one term is the batched film's smoothed answer, and four terms come closer to the solver too.
 """
 
 from __future__ import annotations
@@ -44,6 +46,49 @@ def test_one_term_is_the_batched_film(ld, s, m, wear, angle):
     assert worst(ours.stiffness, one.stiffness[0]) < 1e-5
     assert worst(ours.damping, one.damping[0]) < 1e-5
     assert ours.min_film == pytest.approx(one.min_film[0], abs=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("ld", "s", "m", "wear", "angle"),
+    [(1.0, 0.3, 0.0, 0.0, 0.0), (0.5, 0.3, 0.5, 0.3, 20.0), (0.74, 0.18, 0.7, 0.41, 29.0)],
+)
+def test_one_term_smoothed_is_the_batched_smoothed_film(ld, s, m, wear, angle):
+    """The scaled Fischer–Burmeister equations reduce to the one-term film's at n = 1 (another implementation:
+    batched, nested grids, cyclic tridiagonal solves)."""
+    b = bore(m, wear, angle)
+    one = galerkin_film.equilibrium(b, np.array([ld]), np.array([s]))
+    ours = galerkin_terms.equilibrium(b[0], ld, s, terms=1, smoothing=galerkin_film.SMOOTHING)
+    assert ours.eccentricity_ratio == pytest.approx(one.eccentricity_ratio[0], abs=1e-8)
+    assert ours.attitude_angle_deg == pytest.approx(one.attitude_angle_deg[0], abs=1e-6)
+    assert worst(ours.stiffness, one.stiffness[0]) < 1e-7
+    assert worst(ours.damping, one.damping[0]) < 1e-7
+
+
+@pytest.mark.parametrize("smoothing", [None, galerkin_film.SMOOTHING])
+def test_derivatives_are_the_force_s_central_differences(smoothing):
+    """At a worn elliptical bore, three terms: ∂(force)/∂(X, Y, Ẋ/ω, Ẏ/ω) from the factorization against
+    central differences of fresh films (step 1e-6: the active set stays)."""
+    b, q, h = bore(0.5, 0.4, 25.0)[0], np.array([0.1, -0.4, 0.0, 0.0]), 1e-6
+    _, derivative = galerkin_terms._Film(b, 0.7, 3, smoothing).loads(*q)
+    for j in range(4):
+        e = np.zeros(4)
+        e[j] = h
+        plus, _ = galerkin_terms._Film(b, 0.7, 3, smoothing).loads(*(q + e))
+        minus, _ = galerkin_terms._Film(b, 0.7, 3, smoothing).loads(*(q - e))
+        assert np.abs((plus - minus) / (2 * h) - derivative[:, j]).max() < 1e-6 * np.abs(derivative).max()
+
+
+def test_four_smoothed_terms_come_closer_to_the_solver_too():
+    """The bore of the next test, smoothed as the surrogate's film is: the worst K or C term 7.55 % off the
+    solver with one term, 1.74 % with four (measured); asserted: within 2.5 %, at least four times closer."""
+    ld, s, m, wear, angle = 0.695, 0.975, 0.271, 0.397, -2.9
+    _, _, k, c = solver(ld, s, m, wear, angle)
+    b = bore(m, wear, angle)[0]
+    one, four = (galerkin_terms.equilibrium(b, ld, s, terms=n, smoothing=galerkin_film.SMOOTHING) for n in (1, 4))
+    e1 = max(worst(one.stiffness, k), worst(one.damping, c))
+    e4 = max(worst(four.stiffness, k), worst(four.damping, c))
+    assert e4 < 0.025, (e1, e4)
+    assert e4 < e1 / 4, (e1, e4)
 
 
 @pytest.mark.parametrize("terms", [2, 3])
@@ -90,5 +135,7 @@ def test_bad_inputs_are_refused():
         galerkin_terms.equilibrium(np.zeros(10), 0.5, 0.3)
     with pytest.raises(InvalidParameterError, match="must be > 0"):
         galerkin_terms.equilibrium(bore()[0], 0.0, 0.3)
+    with pytest.raises(InvalidParameterError, match=r"smoothing must be > 0"):
+        galerkin_terms.equilibrium(bore()[0], 0.5, 0.3, smoothing=0.0)
     with pytest.raises(InvalidParameterError, match="leaves a film thinner"):
         galerkin_terms.equilibrium(bore()[0], 0.5, 0.3, start=(0.0, -0.99))
