@@ -4,7 +4,7 @@ Why it exists: the general surrogate corrects the one-term film of :mod:`.galerk
 shape (1 − ζ²) lifts a cavitated dip all at once where the real film lifts it off the mid-plane first; its
 worst hidden point is there (docs/surrogates-general.md, "A better film as the base?"). This module answers
 how much closer more axial terms get, before anything is batched: ``benchmarks/galerkin_terms.py`` measures it
-on hidden points. It is not used by the surrogate: four terms cost about 50 ms of CPU a bearing sharp, 100 ms
+on hidden points. It is not used by the surrogate: four terms cost about 45 ms of CPU a bearing sharp, 90 ms
 smoothed, more than the solver (docs/surrogates-general.md, the same section).
 
 Model (thin film, the bore's deviation given as for :mod:`.galerkin_film`; docs/conventions.md frame and
