@@ -10,7 +10,7 @@ maximum over all terms; max |Δε|, |Δφ|), the points over 3 %, the CPU a bear
 errors side by side.
 
     python benchmarks/galerkin_terms.py [--hidden data/general-hidden] [--terms 1,2,3,4]
-        [--cavitation sharp,smoothed] [--workers 2]
+        [--cavitation sharp,smoothed] [--stride 1] [--workers 2]
 
 Measured 25 December on the 150 general hidden points (docs/surrogates-general.md, "A better film as the
 base?"): sharp, p95 2.21, 1.38, 1.35, 1.13 % and max 16.2, 17.1, 16.8, 20.6 % with 1–4 terms; smoothed, four
@@ -48,10 +48,10 @@ def answer_frame(eps, phi, k_bar, c_bar, h_bar, query: pd.DataFrame) -> pd.DataF
 
 
 def _one(args: tuple) -> tuple:
-    bore, ld, s, terms, start, smoothing = args
+    bore, ld, s, terms, start, smoothing, stride = args
     t0 = time.process_time()
     try:
-        eq = galerkin_terms.equilibrium(bore, ld, s, terms=terms, start=start, smoothing=smoothing)
+        eq = galerkin_terms.equilibrium(bore, ld, s, terms=terms, start=start, smoothing=smoothing, stride=stride)
     except ArithmeticError:
         return None, time.process_time() - t0
     answer = (eq.eccentricity_ratio, eq.attitude_angle_deg, eq.stiffness, eq.damping, eq.min_film)
@@ -64,6 +64,12 @@ def main() -> None:
     parser.add_argument("--terms", default="1,2,3,4", help="numbers of axial terms, comma-separated")
     parser.add_argument(
         "--cavitation", default="sharp,smoothed", help="Reynolds cavitation sharp and/or smoothed, comma-separated"
+    )
+    parser.add_argument(
+        "--stride",
+        type=int,
+        default=1,
+        help="the n-term films on every (1), second (2) or fourth (4) node of 360 (same smoothing in rad)",
     )
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
@@ -94,14 +100,16 @@ def main() -> None:
     with ProcessPoolExecutor(args.workers) as pool:
         films = [(c, int(t)) for c in args.cavitation.split(",") for t in args.terms.split(",")]
         for cavitation, terms in films:
-            smoothing = {"sharp": None, "smoothed": galerkin_film.SMOOTHING}[cavitation]
-            work = [(bore[i], ld[i], s[i], terms, start[i], smoothing) for i in range(len(X))]
+            # The smoothing's width is in units of Δθ²: divided by stride² it stays the same in radians.
+            smoothing = {"sharp": None, "smoothed": galerkin_film.SMOOTHING / args.stride**2}[cavitation]
+            work = [(bore[i], ld[i], s[i], terms, start[i], smoothing, args.stride) for i in range(len(X))]
             results = list(pool.map(_one, work, chunksize=4))
             failed = [r[0] is None for r in results]
             blank = (np.nan, np.nan, np.full(4, np.nan), np.full(4, np.nan), np.nan)
             eps, phi, k, c, h = (np.array(v) for v in zip(*(r[0] or blank for r in results), strict=True))
             cost = float(np.mean([r[1] for r in results]))
-            name = f"{terms} term{'s' if terms > 1 else ''}, {cavitation} (one bearing at a time)"
+            nodes = f", {360 // args.stride} nodes" if args.stride != 1 else ""
+            name = f"{terms} term{'s' if terms > 1 else ''}, {cavitation}{nodes} (one bearing at a time)"
             answers = answer_frame(eps, phi, k, c, h, query)
             rows.append(_row(name, hidden, answers, cost, worst, failed=sum(failed)))
     table = pd.DataFrame(rows).set_index("film")

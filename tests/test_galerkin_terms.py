@@ -78,6 +78,22 @@ def test_derivatives_are_the_force_s_central_differences(smoothing):
         assert np.abs((plus - minus) / (2 * h) - derivative[:, j]).max() < 1e-6 * np.abs(derivative).max()
 
 
+@pytest.mark.parametrize("smoothing", [None, galerkin_film.SMOOTHING])
+def test_half_the_nodes_give_nearly_the_same_film(smoothing):
+    """180 nodes against 360 (the smoothing's width in units of Δθ² a quarter, so the same in radians): a
+    worn elliptical bore, three terms, within 1 % of the matrix maximum and 5e-4 in ε (measured 0.13–0.34 %
+    and 1.2–1.4e-4), with fewer factorizations."""
+    b = bore(0.5, 0.3, 20.0)[0]
+    fine = galerkin_terms.equilibrium(b, 0.5, 0.3, terms=3, smoothing=smoothing)
+    coarse = galerkin_terms.equilibrium(
+        b, 0.5, 0.3, terms=3, smoothing=None if smoothing is None else smoothing / 4, stride=2
+    )
+    assert abs(coarse.eccentricity_ratio - fine.eccentricity_ratio) < 5e-4
+    assert worst(coarse.stiffness, fine.stiffness) < 0.01
+    assert worst(coarse.damping, fine.damping) < 0.01
+    assert coarse.solves < fine.solves
+
+
 def test_four_smoothed_terms_come_closer_to_the_solver_too():
     """The bore of the next test, smoothed as the surrogate's film is: the worst K or C term 7.55 % off the
     solver with one term, 1.74 % with four (measured); asserted: within 2.5 %, at least four times closer."""
@@ -135,6 +151,8 @@ def test_bad_inputs_are_refused():
         galerkin_terms.equilibrium(np.zeros(10), 0.5, 0.3)
     with pytest.raises(InvalidParameterError, match="must be > 0"):
         galerkin_terms.equilibrium(bore()[0], 0.0, 0.3)
+    with pytest.raises(InvalidParameterError, match=r"stride must be one of \[1, 2, 4\]"):
+        galerkin_terms.equilibrium(bore()[0], 0.5, 0.3, stride=3)
     with pytest.raises(InvalidParameterError, match=r"smoothing must be > 0"):
         galerkin_terms.equilibrium(bore()[0], 0.5, 0.3, smoothing=0.0)
     with pytest.raises(InvalidParameterError, match="leaves a film thinner"):

@@ -42,7 +42,7 @@ from numpy.polynomial import polynomial as poly
 from scipy.sparse.linalg import splu
 
 from ..errors import InvalidParameterError
-from .galerkin_film import BORE_SAMPLES, MIN_FILM, N_THETA, bore_angles
+from .galerkin_film import BORE_SAMPLES, MIN_FILM, bore_angles
 
 #: Relative force residual at which the equilibrium is converged.
 TOLERANCE = 1e-9
@@ -50,10 +50,8 @@ _ACTIVE_SET_STEPS = 80
 _SMOOTH_STEPS = 60
 _NEWTON_STEPS = 40
 _MAX_STEP = 0.1  # of the clearance per Newton step
-_STEP = 2.0 * math.pi / N_THETA
-_ANGLES = bore_angles()
-_COS, _SIN = np.cos(_ANGLES[0::2]), np.sin(_ANGLES[0::2])
-_COS_HALF, _SIN_HALF = np.cos(_ANGLES[1::2]), np.sin(_ANGLES[1::2])
+#: Node strides a film may take: every node of :mod:`.galerkin_film`'s finest grid (360), every second or fourth.
+STRIDES = (1, 2, 4)
 
 
 def axial_basis(terms: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -110,31 +108,40 @@ class _Film:
     the last call's active set and pressure: the Newton steps of the equilibrium move them little.
     """
 
-    def __init__(self, bore: np.ndarray, length_to_diameter: float, terms: int, smoothing: float | None) -> None:
-        self.bore, self.terms, self.smoothing = bore, terms, smoothing
+    def __init__(
+        self, bore: np.ndarray, length_to_diameter: float, terms: int, smoothing: float | None, stride: int = 1
+    ) -> None:
+        self.terms, self.smoothing = terms, smoothing
+        # Nodes and half nodes of the grid with every stride-th node (the bore is sampled at both, finest grid).
+        angles, nodes, half = bore_angles(), slice(0, None, 2 * stride), slice(stride, None, 2 * stride)
+        self.bore_nodes, self.bore_half = bore[nodes], bore[half]
+        self.cos, self.sin = np.cos(angles[nodes]), np.sin(angles[nodes])
+        self.cos_half, self.sin_half = np.cos(angles[half]), np.sin(angles[half])
+        self.step = step = 2.0 * math.pi / len(self.cos)
+        n_nodes = len(self.cos)
         self.kappa = 1.0 / length_to_diameter**2
         self.mass, self.stiff, self.weights = axial_basis(terms)
         # The force functional Σₖ bₖ ∮ Pₖ (cos θ, sin θ) dθ.
-        self.functional = _STEP * np.vstack([np.kron(_COS, self.weights), np.kron(_SIN, self.weights)])
+        self.functional = step * np.vstack([np.kron(self.cos, self.weights), np.kron(self.sin, self.weights)])
         # The smoothed complementarity in the one-term film's variables (for n = 1 exactly its equations):
         # P'ₖ = Pₖ / cₖ, λ'ₖ = λₖ / dₖ with dₖ = 6 bₖ, cₖ = dₖ / M_kk, and κₖ = A's diagonal on an even film.
         d = 6.0 * self.weights
-        self.p_scale = np.tile(d / np.diag(self.mass), N_THETA)
-        self.l_scale = np.tile(d, N_THETA)
-        self.diag_scale = np.tile(2.0 + self.kappa * np.diag(self.stiff) / np.diag(self.mass) * _STEP**2, N_THETA)
+        self.p_scale = np.tile(d / np.diag(self.mass), n_nodes)
+        self.l_scale = np.tile(d, n_nodes)
+        self.diag_scale = np.tile(2.0 + self.kappa * np.diag(self.stiff) / np.diag(self.mass) * step**2, n_nodes)
         self.free: np.ndarray | None = None
         self.p: np.ndarray | None = None
         self.solves = 0
 
     def film(self, x: float, y: float) -> np.ndarray:
-        return 1.0 + self.bore[0::2] - x * _COS - y * _SIN
+        return 1.0 + self.bore_nodes - x * self.cos - y * self.sin
 
     def _system(self, x: float, y: float, x_dot: float, y_dot: float):
-        film = self.film(x, y)
-        half = 1.0 + self.bore[1::2] - x * _COS_HALF - y * _SIN_HALF
-        operator = sp.kron(_ring(half**3), self.mass) + self.kappa * sp.kron(sp.diags(film**3 * _STEP**2), self.stiff)
-        source = (half - np.roll(half, 1)) / _STEP - 2.0 * (x_dot * _COS + y_dot * _SIN)  # ∂θH + 2 ∂τH
-        return film, half, operator.tocsr(), np.kron(-6.0 * source * _STEP**2, self.weights), source
+        film, step = self.film(x, y), self.step
+        half = 1.0 + self.bore_half - x * self.cos_half - y * self.sin_half
+        operator = sp.kron(_ring(half**3), self.mass) + self.kappa * sp.kron(sp.diags(film**3 * step**2), self.stiff)
+        source = (half - np.roll(half, 1)) / step - 2.0 * (x_dot * self.cos + y_dot * self.sin)  # ∂θH + 2 ∂τH
+        return film, half, operator.tocsr(), np.kron(-6.0 * source * step**2, self.weights), source
 
     def _sharp(self, operator: sp.csr_matrix, rhs: np.ndarray, source: np.ndarray):
         """Primal-dual active set from the last call's set (first: the converging wedge); P and its LU."""
@@ -155,7 +162,7 @@ class _Film:
 
     def _smoothed(self, operator: sp.csr_matrix, rhs: np.ndarray, p: np.ndarray):
         """Newton on the Fischer–Burmeister equations from P; P, the row weight of A and of the identity."""
-        mu2 = 2.0 * (self.smoothing * _STEP**2) ** 2
+        mu2 = 2.0 * (self.smoothing * self.step**2) ** 2
         for _ in range(_SMOOTH_STEPS):
             kp = self.diag_scale * p / self.p_scale
             lam = (operator @ p - rhs) / self.l_scale
@@ -187,15 +194,15 @@ class _Film:
             p, weight, lu = self._smoothed(operator, rhs, start)
             index = np.arange(len(rhs))
         self.p = p
-        columns = []
-        for cos, sin in ((_COS_HALF, _COS), (_SIN_HALF, _SIN)):
+        columns, step = [], self.step
+        for cos, sin in ((self.cos_half, self.cos), (self.sin_half, self.sin)):
             d_operator = sp.kron(_ring(-3.0 * half**2 * cos), self.mass) + self.kappa * sp.kron(
-                sp.diags(-3.0 * film**2 * sin * _STEP**2), self.stiff
+                sp.diags(-3.0 * film**2 * sin * step**2), self.stiff
             )
-            d_wedge = (np.roll(cos, 1) - cos) / _STEP
-            columns.append(np.kron(-6.0 * d_wedge * _STEP**2, self.weights) - d_operator @ p)
-        for trig in (_COS, _SIN):  # the squeeze: b gains −12 ∂τH Δθ² bₖ, ∂τH = −(Ẋ cos θ + Ẏ sin θ)
-            columns.append(np.kron(12.0 * trig * _STEP**2, self.weights))
+            d_wedge = (np.roll(cos, 1) - cos) / step
+            columns.append(np.kron(-6.0 * d_wedge * step**2, self.weights) - d_operator @ p)
+        for trig in (self.cos, self.sin):  # the squeeze: b gains −12 ∂τH Δθ² bₖ, ∂τH = −(Ẋ cos θ + Ẏ sin θ)
+            columns.append(np.kron(12.0 * trig * step**2, self.weights))
         right = weight[:, None] * np.column_stack(columns)
         dp = np.zeros_like(right)
         if index.size:
@@ -210,6 +217,7 @@ def equilibrium(
     terms: int = 4,
     start: tuple[float, float] = (0.2, -0.3),
     smoothing: float | None = None,
+    stride: int = 1,
 ) -> TermsEquilibrium:
     """The n-term film's equilibrium of one bearing and its K̄, C̄.
 
@@ -217,8 +225,9 @@ def equilibrium(
     values); L / D > 0; S = μ ω L R³ / (π W F²) > 0; ``start`` (X, Y) = (x, y) / F; ``smoothing`` None for the
     sharp Reynolds condition, else the width of the smoothed complementarity in film-slope units, as in
     :mod:`.galerkin_film` (its :data:`~.galerkin_film.SMOOTHING` gives the one-term film's equations at
-    n = 1). Raises :class:`ArithmeticError` where Newton does not converge: no answer that is not an
-    equilibrium.
+    n = 1); ``stride`` one of :data:`STRIDES`: the film on every, every second or every fourth node of the
+    finest grid (360, 180 or 90 nodes). Raises :class:`ArithmeticError` where Newton does not converge: no
+    answer that is not an equilibrium.
     """
     bore = np.asarray(bore, dtype=float)
     if bore.shape != (BORE_SAMPLES,) or not np.all(np.isfinite(bore)):
@@ -227,7 +236,9 @@ def equilibrium(
         raise InvalidParameterError("length_to_diameter and sommerfeld must be > 0")
     if smoothing is not None and not smoothing > 0:
         raise InvalidParameterError(f"smoothing must be > 0 (film-slope units) or None; got {smoothing!r}")
-    film = _Film(bore, float(length_to_diameter), terms, smoothing)
+    if stride not in STRIDES:
+        raise InvalidParameterError(f"stride must be one of {list(STRIDES)}; got {stride!r}")
+    film = _Film(bore, float(length_to_diameter), terms, smoothing, stride)
     target = np.array([0.0, -2.0 / (math.pi * sommerfeld)])  # Σ bₖ ∮ Pₖ (cos, sin) under the load W
     q = np.asarray(start, dtype=float)
     if film.film(*q).min() < MIN_FILM:
