@@ -4,7 +4,8 @@ The general surrogate corrects the one-term Galerkin film (dynamics/galerkin_fil
 is where that film's single axial shape merges two pressure zones later than the real film. This script solves
 each hidden point's film with 1, 2, … axial terms (dynamics/galerkin_terms.py, Reynolds cavitation sharp and
 smoothed as the surrogate's film is, one bearing at a time, started from the batched film's equilibrium) and,
-beside them, the batched smoothed film the surrogate uses. It prints, against the hidden points' solver
+beside them, the batched smoothed film the surrogate uses and the batched smoothed four-term film
+(dynamics/galerkin_terms_batched.py, 180 nodes). It prints, against the hidden points' solver
 answers, the goal's figures (each K and C term against its matrix's largest entry: median, 95th percentile and
 maximum over all terms; max |Δε|, |Δφ|), the points over 3 %, the CPU a bearing, and the worst points' term
 errors side by side.
@@ -30,7 +31,7 @@ import numpy as np
 import pandas as pd
 
 from hydrobearing import datasets
-from hydrobearing.dynamics import galerkin_film, galerkin_terms
+from hydrobearing.dynamics import galerkin_film, galerkin_terms, galerkin_terms_batched
 from hydrobearing.surrogates import groups, metrics
 from hydrobearing.surrogates.general import base_of, query_from_rows
 from hydrobearing.surrogates.short_bearing import bore_deviation
@@ -86,7 +87,13 @@ def main() -> None:
     smooth = galerkin_film.equilibrium(bore, ld, s)
     per_row = (time.process_time() - t0) / len(X)
     sharp = galerkin_film.equilibrium(bore, ld, s, smoothing=None)
-    films = {"one term, smoothed (batched)": (smooth, per_row)}
+    t0 = time.process_time()
+    four = galerkin_terms_batched.equilibrium(bore, ld, s)
+    per_row_four = (time.process_time() - t0) / len(X)
+    films = {
+        "one term, smoothed (batched)": (smooth, per_row),
+        "4 terms, smoothed, 180 nodes (batched)": (four, per_row_four),
+    }
     start = [
         (e * math.sin(math.radians(p)), -e * math.cos(math.radians(p)))
         for e, p in zip(sharp.eccentricity_ratio, sharp.attitude_angle_deg, strict=True)
