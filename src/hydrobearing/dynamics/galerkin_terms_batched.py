@@ -3,14 +3,14 @@
 Why it exists: networks correcting the smoothed four-term film of :mod:`.galerkin_terms` (180 nodes) instead of
 the one-term film meet the whole accuracy goal on the general surrogate's hidden points, but one bearing at a
 time that film costs about 30 ms of CPU, more than the solver (docs/surrogates-general.md, "A better film as
-the base?"). This module solves many bearings at once; it is not yet used by the surrogate (13–14 ms a
+the base?"). This module solves many bearings at once; it is not yet used by the surrogate (10–14 ms a
 bearing measured, against the one-term film's 1.6 ms).
 
 Model and equations: those of :mod:`.galerkin_terms` with its smoothed complementarity, on every
 ``stride``-th node of the finest grid, the answer of its :func:`~.galerkin_terms.equilibrium` with the same
 ``smoothing`` and ``stride`` (tested to 1e-9). The equilibrium starts at the one-term film's
-(:func:`.galerkin_film.equilibrium`); Newton on (X, Y) with the film's own implicit derivatives, which also
-give K̄ = K F / W and C̄ = C F ω / W.
+(:func:`.galerkin_film.equilibrium`), the pressure at the one-term film's on this grid; Newton on (X, Y) with
+the film's own implicit derivatives, which also give K̄ = K F / W and C̄ = C F ω / W.
 
 Numerics: every linear system is J Δ = r with J = diag(w_A) A + diag(w_I), A the symmetric positive definite
 block-tridiagonal periodic operator (n unknowns a node) and w_A > 0: scaled by its rows it is
@@ -42,6 +42,22 @@ _WEIGHT_FLOOR = 1e-300  # w_A of a deeply cavitated unknown may underflow; its r
 _EXTRA_CAP = 1e30
 
 
+def _bands(diag: np.ndarray, upper: np.ndarray, extra: np.ndarray) -> np.ndarray:
+    """The upper banded form (:func:`scipy.linalg.solveh_banded`) of A + diag(extra) without its corner blocks,
+    block diagonal over bearings: bands[2t − 1 + r − c, c] = A[r, c] for r ≤ c."""
+    n, nodes, t, _ = diag.shape
+    width = 2 * t - 1
+    index = np.arange(n * nodes * t).reshape(n, nodes, t)
+    d = diag + extra[..., None] * np.eye(t)
+    bands = np.zeros((width + 1, n * nodes * t))
+    for a in range(t):
+        for b in range(a, t):
+            bands[width + a - b, index[:, :, b].ravel()] = d[:, :, a, b].ravel()
+        for b in range(t):  # node i's row a, node i + 1's column b (the corners apart)
+            bands[width + a - t - b, index[:, 1:, b].ravel()] = upper[:, :-1, a, b].ravel()
+    return bands
+
+
 def _periodic_block_solve(diag: np.ndarray, upper: np.ndarray, extra: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """Solve (A + diag(extra)) x = rhs for n bearings; A periodic, symmetric, block tridiagonal.
 
@@ -50,21 +66,11 @@ def _periodic_block_solve(diag: np.ndarray, upper: np.ndarray, extra: np.ndarray
     """
     n, nodes, t, _ = diag.shape
     k = rhs.shape[3]
-    width = 2 * t - 1
-    size = n * nodes * t
-    index = np.arange(size).reshape(n, nodes, t)
-    d = diag + extra[..., None] * np.eye(t)
-    bands = np.zeros((width + 1, size))  # upper form: bands[width + r - c, c] = A[r, c], r <= c
-    for a in range(t):
-        for b in range(a, t):
-            bands[width + a - b, index[:, :, b].ravel()] = d[:, :, a, b].ravel()
-        for b in range(t):  # node i's row a, node i + 1's column b (the corners apart)
-            bands[width + a - t - b, index[:, 1:, b].ravel()] = upper[:, :-1, a, b].ravel()
     corners = np.zeros((n, nodes, t, 2 * t))
     corners[:, 0, :, :t] = np.eye(t)
     corners[:, -1, :, t:] = np.eye(t)
-    both = np.concatenate([rhs, corners], axis=3).reshape(size, k + 2 * t)
-    solved = solveh_banded(bands, both, check_finite=False).reshape(n, nodes, t, k + 2 * t)
+    both = np.concatenate([rhs, corners], axis=3).reshape(n * nodes * t, k + 2 * t)
+    solved = solveh_banded(_bands(diag, upper, extra), both, check_finite=False).reshape(n, nodes, t, k + 2 * t)
     y, z = solved[..., :k], solved[..., k:]
     coupling = np.zeros((n, 2 * t, 2 * t))  # the corner blocks in the basis of the corner unknowns
     coupling[:, :t, t:] = upper[:, -1].swapaxes(1, 2)
@@ -87,6 +93,7 @@ class _Films:
     """n bearings' films on one grid: the force at positions and its derivatives, the last pressure kept."""
 
     def __init__(self, bore: np.ndarray, length_to_diameter: np.ndarray, terms: int, smoothing: float, stride: int):
+        self.bore, self.length_to_diameter, self.smoothing, self.stride = bore, length_to_diameter, smoothing, stride
         angles, nodes, half = bore_angles(), slice(0, None, 2 * stride), slice(stride, None, 2 * stride)
         self.bore_nodes, self.bore_half = bore[:, nodes], bore[:, half]
         self.cos, self.sin = np.cos(angles[nodes]), np.sin(angles[nodes])
@@ -125,9 +132,14 @@ class _Films:
         rhs = (-6.0 * (half - np.roll(half, 1, axis=1)) * self.step)[..., None] * self.weights
         p = self.p[rows].copy()
         fresh = ~self.started[rows]
-        if fresh.any():  # the full film, its negative pressure dropped: the smoothed Newton's first start
+        if fresh.any() and p.shape[2] == 1:  # the full film, its negative pressure dropped
             full = _periodic_block_solve(diag[fresh], upper[fresh], np.zeros(p[fresh].shape), rhs[fresh][..., None])
             p[fresh] = np.maximum(full[..., 0], 0.0)
+        elif fresh.any():  # the one-term film's pressure in every term (the same p): 40 batched solves → 29
+            k = rows[fresh]
+            one = _Films(self.bore[k], self.length_to_diameter[k], 1, self.smoothing, self.stride)
+            one.loads(x[fresh], y[fresh], np.arange(len(k)))
+            p[fresh] = np.repeat(one.p, p.shape[2], axis=2)
         diag_scale = self.diag_scale[rows][:, None, :]
         w_a, w_i = np.zeros(p.shape), np.zeros(p.shape)
         converged = np.zeros(len(rows), dtype=bool)
