@@ -302,6 +302,21 @@ def pull_back(
     return t * x, t * y
 
 
+def checked_bearings(
+    bore: np.ndarray, length_to_diameter: np.ndarray, sommerfeld: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The bearings' inputs of a batched film as float arrays, refused unless bore is (n, :data:`BORE_SAMPLES`)
+    and finite and L / D and S are (n,) and > 0."""
+    bore = np.asarray(bore, dtype=float)
+    ld = np.asarray(length_to_diameter, dtype=float)
+    s = np.asarray(sommerfeld, dtype=float)
+    if bore.ndim != 2 or bore.shape[1] != BORE_SAMPLES or ld.shape != (len(bore),) or s.shape != ld.shape:
+        raise InvalidParameterError(f"need bore (n, {BORE_SAMPLES}), length_to_diameter (n,), sommerfeld (n,)")
+    if not (np.all(ld > 0) and np.all(s > 0) and np.all(np.isfinite(bore))):
+        raise InvalidParameterError("length_to_diameter and sommerfeld must be > 0 and the bore finite")
+    return bore, ld, s
+
+
 def equilibrium(
     bore: np.ndarray,
     length_to_diameter: np.ndarray,
@@ -325,13 +340,7 @@ def equilibrium(
         Reynolds (Swift–Stieber) complementarity, or Gumbel's: the full film solved and its negative pressure
         dropped (the solver's ``gumbel`` model; no smoothing: its K and C have no steps to smooth).
     """
-    bore = np.asarray(bore, dtype=float)
-    ld = np.asarray(length_to_diameter, dtype=float)
-    s = np.asarray(sommerfeld, dtype=float)
-    if bore.ndim != 2 or bore.shape[1] != BORE_SAMPLES or ld.shape != (len(bore),) or s.shape != ld.shape:
-        raise InvalidParameterError(f"need bore (n, {BORE_SAMPLES}), length_to_diameter (n,), sommerfeld (n,)")
-    if not (np.all(ld > 0) and np.all(s > 0) and np.all(np.isfinite(bore))):
-        raise InvalidParameterError("length_to_diameter and sommerfeld must be > 0 and the bore finite")
+    bore, ld, s = checked_bearings(bore, length_to_diameter, sommerfeld)
     if cavitation not in CAVITATION:
         raise InvalidParameterError(f"cavitation must be one of {list(CAVITATION)}; got {cavitation!r}")
     gumbel = cavitation == "gumbel"

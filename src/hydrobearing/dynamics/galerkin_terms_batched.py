@@ -29,7 +29,7 @@ import numpy as np
 from scipy.linalg import solveh_banded
 
 from ..errors import InvalidParameterError
-from .galerkin_film import BORE_SAMPLES, FilmEquilibrium, bore_angles, pull_back
+from .galerkin_film import FilmEquilibrium, bore_angles, checked_bearings, pull_back
 from .galerkin_film import equilibrium as one_term_equilibrium
 from .galerkin_terms import STRIDES, TOLERANCE, axial_basis
 
@@ -203,13 +203,7 @@ def equilibrium(
     Rows whose film or equilibrium did not converge are flagged in ``converged``; their values are not an
     equilibrium.
     """
-    bore = np.asarray(bore, dtype=float)
-    ld = np.asarray(length_to_diameter, dtype=float)
-    s = np.asarray(sommerfeld, dtype=float)
-    if bore.ndim != 2 or bore.shape[1] != BORE_SAMPLES or ld.shape != (len(bore),) or s.shape != ld.shape:
-        raise InvalidParameterError(f"need bore (n, {BORE_SAMPLES}), length_to_diameter (n,), sommerfeld (n,)")
-    if not (np.all(ld > 0) and np.all(s > 0) and np.all(np.isfinite(bore))):
-        raise InvalidParameterError("length_to_diameter and sommerfeld must be > 0 and the bore finite")
+    bore, ld, s = checked_bearings(bore, length_to_diameter, sommerfeld)
     if not smoothing > 0:
         raise InvalidParameterError(f"smoothing must be > 0 (film-slope units); got {smoothing!r}")
     if stride not in STRIDES:
