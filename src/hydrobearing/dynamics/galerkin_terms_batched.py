@@ -3,7 +3,7 @@
 Why it exists: networks correcting the smoothed four-term film of :mod:`.galerkin_terms` (180 nodes) instead of
 the one-term film meet the whole accuracy goal on the general surrogate's hidden points, but one bearing at a
 time that film costs about 30 ms of CPU, more than the solver (docs/surrogates-general.md, "A better film as
-the base?"). This module solves many bearings at once; it is not yet used by the surrogate (10–14 ms a
+the base?"). This module solves many bearings at once; it is not yet used by the surrogate (9–14 ms a
 bearing measured, against the one-term film's 1.6 ms).
 
 Model and equations: those of :mod:`.galerkin_terms` with its smoothed complementarity, on every
@@ -16,7 +16,7 @@ Numerics: every linear system is J Δ = r with J = diag(w_A) A + diag(w_I), A th
 block-tridiagonal periodic operator (n unknowns a node) and w_A > 0: scaled by its rows it is
 (A + diag(w_I / w_A)) Δ = r / w_A, symmetric positive definite. All bearings' systems without the periodic
 corner blocks are solved by one banded Cholesky solve (:func:`scipy.linalg.solveh_banded`, block diagonal
-over bearings), the corners by Woodbury with 2n more right-hand sides — why hand-written: no library routine
+over bearings), node 0 taken out as a border (n more right-hand sides) — why hand-written: no library routine
 solves many small periodic block-tridiagonal systems in one call, and a loop over bearings in Python costs
 more than the solves.
 """
@@ -63,22 +63,28 @@ def _periodic_block_solve(diag: np.ndarray, upper: np.ndarray, extra: np.ndarray
 
     ``diag`` (n, N, t, t): the node blocks; ``upper`` (n, N, t, t): node i's coupling to i + 1 (the last
     node's to node 0); ``extra`` (n, N, t); ``rhs`` (n, N, t, k). Returns x, (n, N, t, k).
+
+    Node 0 is taken out as a border: nodes 1 … N − 1 form a chain (banded, no corners), solved with t more
+    right-hand sides for node 0's coupling to nodes 1 and N − 1, and node 0 from its t × t Schur complement.
+    Why not Woodbury on the whole ring: its 2t more right-hand sides made each solve 4.4 times as costly
+    (1,024 bearings, 180 nodes, four terms: 1.37 against 0.31 ms a bearing, measured).
     """
     n, nodes, t, _ = diag.shape
     k = rhs.shape[3]
-    corners = np.zeros((n, nodes, t, 2 * t))
-    corners[:, 0, :, :t] = np.eye(t)
-    corners[:, -1, :, t:] = np.eye(t)
-    both = np.concatenate([rhs, corners], axis=3).reshape(n * nodes * t, k + 2 * t)
-    solved = solveh_banded(_bands(diag, upper, extra), both, check_finite=False).reshape(n, nodes, t, k + 2 * t)
+    border = np.zeros((n, nodes - 1, t, t))  # node 0's columns in the chain's rows: A[1, 0] and A[N − 1, 0]
+    border[:, 0] = upper[:, 0].swapaxes(1, 2)
+    border[:, -1] = upper[:, -1]
+    both = np.concatenate([rhs[:, 1:], border], axis=3).reshape(n * (nodes - 1) * t, k + t)
+    chain = _bands(diag[:, 1:], upper[:, 1:], extra[:, 1:])
+    solved = solveh_banded(chain, both, check_finite=False).reshape(n, nodes - 1, t, k + t)
     y, z = solved[..., :k], solved[..., k:]
-    coupling = np.zeros((n, 2 * t, 2 * t))  # the corner blocks in the basis of the corner unknowns
-    coupling[:, :t, t:] = upper[:, -1].swapaxes(1, 2)
-    coupling[:, t:, :t] = upper[:, -1]
-    ez = np.concatenate([z[:, 0], z[:, -1]], axis=1)
-    ey = np.concatenate([y[:, 0], y[:, -1]], axis=1)
-    w = np.linalg.solve(np.eye(2 * t) + coupling @ ez, coupling @ ey)
-    return y - np.einsum("nitj,njk->nitk", z, w)
+
+    def row_zero(v: np.ndarray) -> np.ndarray:  # node 0's row of A applied to chain values v
+        return np.einsum("nab,nbk->nak", upper[:, 0], v[:, 0]) + np.einsum("nba,nbk->nak", upper[:, -1], v[:, -1])
+
+    schur = diag[:, 0] + extra[:, 0, :, None] * np.eye(t) - row_zero(z)
+    x0 = np.linalg.solve(schur, rhs[:, 0] - row_zero(y))
+    return np.concatenate([x0[:, None], y - np.einsum("nitj,njk->nitk", z, x0)], axis=1)
 
 
 def _apply(diag: np.ndarray, upper: np.ndarray, p: np.ndarray) -> np.ndarray:
