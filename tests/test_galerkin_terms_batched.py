@@ -1,7 +1,7 @@
 """The batched smoothed n-term film (dynamics/galerkin_terms_batched.py) against what is independent of it.
 
 - The one-bearing n-term film (dynamics/galerkin_terms.py): sparse LU factorizations one bearing at a time,
-  where this one solves all bearings by one banded Cholesky and Woodbury for the periodic corners.
+  where this one solves all bearings by one banded Cholesky, node 0 of each ring taken out as a border.
 - One term on 360 nodes with the shipped smoothing: the batched one-term film (dynamics/galerkin_film.py),
   nested grids and cyclic tridiagonal solves.
 """
