@@ -139,7 +139,7 @@ def test_grid_convergence(monkeypatch, ld, s):
     the surrogate learns the solver's answer minus the film's, so that error is part of what it corrects."""
     answers = []
     for strides in ((4,), (4, 2), (4, 2, 1)):
-        monkeypatch.setattr(galerkin_film, "_GRIDS", tuple(galerkin_film._Grid.of(k) for k in strides))
+        monkeypatch.setattr(galerkin_film, "_GRIDS", tuple(galerkin_film.Grid.of(k) for k in strides))
         eq = galerkin_film.equilibrium(bore(), np.array([ld]), np.array([s]), smoothing=None)
         assert eq.converged.all()
         answers.append(eq)

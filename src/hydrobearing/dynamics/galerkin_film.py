@@ -76,7 +76,10 @@ def bore_angles() -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class _Grid:
+class Grid:
+    """The grid on every ``stride``-th node of the finest: which bore samples are its nodes and half nodes,
+    their cos and sin, and Δθ (rad)."""
+
     nodes: slice
     half: slice
     cos: np.ndarray
@@ -86,14 +89,14 @@ class _Grid:
     step: float  # Δθ, rad
 
     @classmethod
-    def of(cls, stride: int) -> _Grid:
+    def of(cls, stride: int) -> Grid:
         angles = bore_angles()
         nodes, half = slice(0, None, 2 * stride), slice(stride, None, 2 * stride)
         a, b = angles[nodes], angles[half]
         return cls(nodes, half, np.cos(a), np.sin(a), np.cos(b), np.sin(b), 2.0 * math.pi / len(a))
 
 
-_GRIDS = tuple(_Grid.of(s) for s in _STRIDES)
+_GRIDS = tuple(Grid.of(s) for s in _STRIDES)
 
 
 @dataclass(frozen=True)
@@ -243,7 +246,7 @@ def _smoothed(alpha, step, full, b, p, smoothing, limit=_SMOOTH_STEPS):
     return p, wa, wb, converged
 
 
-def _loads(grid: _Grid, bore, x, y, alpha, free, smoothing, start=None, gumbel=False):
+def _loads(grid: Grid, bore, x, y, alpha, free, smoothing, start=None, gumbel=False):
     """Force −∮ P (cos, sin) dθ (n, 2), its derivatives (n, 2, 4) with respect to (X, Y, Ẋ/ωF, Ẏ/ωF), h_min / F,
     the sharp film's active set and P (the next call's warm starts: ``free``, and ``start`` when smoothed)."""
     film = 1.0 + bore[:, grid.nodes] - x[:, None] * grid.cos - y[:, None] * grid.sin

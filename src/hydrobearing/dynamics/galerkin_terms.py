@@ -42,7 +42,7 @@ from numpy.polynomial import polynomial as poly
 from scipy.sparse.linalg import splu
 
 from ..errors import InvalidParameterError
-from .galerkin_film import BORE_SAMPLES, MIN_FILM, bore_angles
+from .galerkin_film import BORE_SAMPLES, MIN_FILM, Grid
 
 #: Relative force residual at which the equilibrium is converged.
 TOLERANCE = 1e-9
@@ -112,12 +112,10 @@ class _Film:
         self, bore: np.ndarray, length_to_diameter: float, terms: int, smoothing: float | None, stride: int = 1
     ) -> None:
         self.terms, self.smoothing = terms, smoothing
-        # Nodes and half nodes of the grid with every stride-th node (the bore is sampled at both, finest grid).
-        angles, nodes, half = bore_angles(), slice(0, None, 2 * stride), slice(stride, None, 2 * stride)
-        self.bore_nodes, self.bore_half = bore[nodes], bore[half]
-        self.cos, self.sin = np.cos(angles[nodes]), np.sin(angles[nodes])
-        self.cos_half, self.sin_half = np.cos(angles[half]), np.sin(angles[half])
-        self.step = step = 2.0 * math.pi / len(self.cos)
+        grid = Grid.of(stride)
+        self.bore_nodes, self.bore_half = bore[grid.nodes], bore[grid.half]
+        self.cos, self.sin, self.cos_half, self.sin_half = grid.cos, grid.sin, grid.cos_half, grid.sin_half
+        self.step = step = grid.step
         n_nodes = len(self.cos)
         self.kappa = 1.0 / length_to_diameter**2
         self.mass, self.stiff, self.weights = axial_basis(terms)

@@ -29,7 +29,7 @@ import numpy as np
 from scipy.linalg import solveh_banded
 
 from ..errors import InvalidParameterError
-from .galerkin_film import FilmEquilibrium, bore_angles, checked_bearings, pull_back
+from .galerkin_film import FilmEquilibrium, Grid, checked_bearings, pull_back
 from .galerkin_film import equilibrium as one_term_equilibrium
 from .galerkin_terms import STRIDES, TOLERANCE, axial_basis
 
@@ -100,11 +100,10 @@ class _Films:
 
     def __init__(self, bore: np.ndarray, length_to_diameter: np.ndarray, terms: int, smoothing: float, stride: int):
         self.bore, self.length_to_diameter, self.smoothing, self.stride = bore, length_to_diameter, smoothing, stride
-        angles, nodes, half = bore_angles(), slice(0, None, 2 * stride), slice(stride, None, 2 * stride)
-        self.bore_nodes, self.bore_half = bore[:, nodes], bore[:, half]
-        self.cos, self.sin = np.cos(angles[nodes]), np.sin(angles[nodes])
-        self.cos_half, self.sin_half = np.cos(angles[half]), np.sin(angles[half])
-        self.step = 2.0 * math.pi / len(self.cos)
+        grid = Grid.of(stride)
+        self.bore_nodes, self.bore_half = bore[:, grid.nodes], bore[:, grid.half]
+        self.cos, self.sin, self.cos_half, self.sin_half = grid.cos, grid.sin, grid.cos_half, grid.sin_half
+        self.step = grid.step
         self.kappa = 1.0 / length_to_diameter**2
         self.mass, self.stiff, self.weights = axial_basis(terms)
         # The smoothed complementarity's scaled variables, as galerkin_terms._Film's.
