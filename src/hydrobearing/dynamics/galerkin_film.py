@@ -219,23 +219,30 @@ def _sharp(film, film_half, alpha, step, full, b, free):
     return p, free
 
 
+def fischer_burmeister(kp: np.ndarray, lam: np.ndarray, smoothing: float, step: float):
+    """The smoothed complementarity of scaled pairs (κP, λ), elementwise: φ = κP + λ − √(κ²P² + λ² + 2μ²) with
+    μ = ``smoothing`` Δθ² (``step`` Δθ, rad), its derivatives ∂φ/∂(κP) and ∂φ/∂λ, and where φ is zero to
+    rounding: a difference of terms of the size of κP, λ and the root. The n-term films use it too."""
+    mu2 = 2.0 * (smoothing * step * step) ** 2
+    root = np.sqrt(kp**2 + lam**2 + mu2)
+    residual = kp + lam - root
+    converged = np.abs(residual) <= 1e-12 * (np.abs(kp) + np.abs(lam) + root)
+    return residual, 1.0 - kp / root, 1.0 - lam / root, converged
+
+
 def _smoothed(alpha, step, full, b, p, smoothing, limit=_SMOOTH_STEPS):
     """Newton on the Fischer–Burmeister equations from P; (P, weight of A, weight of κ, converged) per bearing
     at the solution. A converged bearing leaves the iteration."""
     kappa = (2.0 + alpha * step * step)[:, None]  # A's diagonal on an even film: P and λ in one unit
-    mu2 = 2.0 * (smoothing * step * step) ** 2
     p, wa, wb = p.copy(), np.zeros(p.shape), np.zeros(p.shape)
     converged = np.zeros(len(p), dtype=bool)
     todo = np.arange(len(p))
     for _ in range(limit):
         rows, pt, kt = _rows(full, todo), p[todo], kappa[todo]
         lam = _apply(rows, pt) - b[todo]
-        kp = kt * pt
-        root = np.sqrt(kp**2 + lam**2 + mu2)
-        wat, wbt = kt * (1.0 - kp / root), 1.0 - lam / root
-        residual = kp + lam - root
-        # converged to rounding: the residual is a difference of terms of the size of κP, λ and the root
-        done = np.all(np.abs(residual) <= 1e-12 * (np.abs(kp) + np.abs(lam) + root), axis=1)
+        residual, d_kp, wbt, converged_at = fischer_burmeister(kt * pt, lam, smoothing, step)
+        wat = kt * d_kp
+        done = np.all(converged_at, axis=1)
         k = todo[done]
         wa[k], wb[k], converged[k] = wat[done], wbt[done], True
         todo, rows, wat, wbt, residual = todo[~done], _rows(rows, ~done), wat[~done], wbt[~done], residual[~done]

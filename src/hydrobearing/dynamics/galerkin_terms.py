@@ -42,7 +42,7 @@ from numpy.polynomial import polynomial as poly
 from scipy.sparse.linalg import splu
 
 from ..errors import InvalidParameterError
-from .galerkin_film import BORE_SAMPLES, MIN_FILM, Grid
+from .galerkin_film import BORE_SAMPLES, MIN_FILM, Grid, fischer_burmeister
 
 #: Relative force residual at which the equilibrium is converged.
 TOLERANCE = 1e-9
@@ -92,6 +92,18 @@ class TermsEquilibrium:
     solves: int = 0
 
 
+def smoothed_scales(
+    mass: np.ndarray, stiff: np.ndarray, weights: np.ndarray, kappa: np.ndarray, step: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The variables the smoothed complementarity is taken in, per term: P'ₖ = Pₖ / cₖ, λ'ₖ = λₖ / dₖ with
+    dₖ = 6 bₖ, cₖ = dₖ / M_kk, and κₖ = A's diagonal on an even film, 2 + (D/L)² S_kk / M_kk Δθ² (for n = 1
+    exactly the one-term film's equations). Returns (c, d, κ); κ has the shape of ``kappa`` = (D/L)² with a
+    last axis of terms."""
+    d = 6.0 * weights
+    ratio = np.diag(stiff) / np.diag(mass)
+    return d / np.diag(mass), d, 2.0 + kappa[..., None] * ratio * step**2
+
+
 def _ring(g: np.ndarray) -> sp.csr_matrix:
     """The periodic ring −∂θ(g ∂θ ·) (times Δθ²) with g at the half nodes after each node."""
     n = len(g)
@@ -121,12 +133,8 @@ class _Film:
         self.mass, self.stiff, self.weights = axial_basis(terms)
         # The force functional Σₖ bₖ ∮ Pₖ (cos θ, sin θ) dθ.
         self.functional = step * np.vstack([np.kron(self.cos, self.weights), np.kron(self.sin, self.weights)])
-        # The smoothed complementarity in the one-term film's variables (for n = 1 exactly its equations):
-        # P'ₖ = Pₖ / cₖ, λ'ₖ = λₖ / dₖ with dₖ = 6 bₖ, cₖ = dₖ / M_kk, and κₖ = A's diagonal on an even film.
-        d = 6.0 * self.weights
-        self.p_scale = np.tile(d / np.diag(self.mass), n_nodes)
-        self.l_scale = np.tile(d, n_nodes)
-        self.diag_scale = np.tile(2.0 + self.kappa * np.diag(self.stiff) / np.diag(self.mass) * step**2, n_nodes)
+        scales = smoothed_scales(self.mass, self.stiff, self.weights, np.asarray(self.kappa), step)
+        self.p_scale, self.l_scale, self.diag_scale = (np.tile(v, n_nodes) for v in scales)
         self.free: np.ndarray | None = None
         self.p: np.ndarray | None = None
         self.solves = 0
@@ -160,19 +168,16 @@ class _Film:
 
     def _smoothed(self, operator: sp.csr_matrix, rhs: np.ndarray, p: np.ndarray):
         """Newton on the Fischer–Burmeister equations from P; P, the row weight of A and of the identity."""
-        mu2 = 2.0 * (self.smoothing * self.step**2) ** 2
         for _ in range(_SMOOTH_STEPS):
-            kp = self.diag_scale * p / self.p_scale
-            lam = (operator @ p - rhs) / self.l_scale
-            root = np.sqrt(kp**2 + lam**2 + mu2)
-            residual = kp + lam - root
-            w_identity = self.diag_scale * (1.0 - kp / root) / self.p_scale
-            w_operator = (1.0 - lam / root) / self.l_scale
+            residual, d_kp, d_lam, converged = fischer_burmeister(
+                self.diag_scale * p / self.p_scale, (operator @ p - rhs) / self.l_scale, self.smoothing, self.step
+            )
+            w_identity = self.diag_scale * d_kp / self.p_scale
+            w_operator = d_lam / self.l_scale
             jacobian = (sp.diags(w_operator) @ operator + sp.diags(w_identity)).tocsc()
             lu = splu(jacobian)
             self.solves += 1
-            # converged to rounding: the residual is a difference of terms of the size of κP, λ and the root
-            if np.all(np.abs(residual) <= 1e-12 * (np.abs(kp) + np.abs(lam) + root)):
+            if np.all(converged):
                 return p, w_operator, lu
             p = p - lu.solve(residual)
         raise ArithmeticError("the smoothed n-term film did not converge")

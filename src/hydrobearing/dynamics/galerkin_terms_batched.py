@@ -29,9 +29,9 @@ import numpy as np
 from scipy.linalg import solveh_banded
 
 from ..errors import InvalidParameterError
-from .galerkin_film import FilmEquilibrium, Grid, checked_bearings, pull_back
+from .galerkin_film import FilmEquilibrium, Grid, checked_bearings, fischer_burmeister, pull_back
 from .galerkin_film import equilibrium as one_term_equilibrium
-from .galerkin_terms import STRIDES, TOLERANCE, axial_basis
+from .galerkin_terms import STRIDES, TOLERANCE, axial_basis, smoothed_scales
 
 #: The smoothing measured best as a base (in units of Δθ² on 180 nodes: 0.2 Δθ² of the 360-node grid).
 SMOOTHING = 0.05
@@ -106,11 +106,9 @@ class _Films:
         self.step = grid.step
         self.kappa = 1.0 / length_to_diameter**2
         self.mass, self.stiff, self.weights = axial_basis(terms)
-        # The smoothed complementarity's scaled variables, as galerkin_terms._Film's.
-        self.l_scale = 6.0 * self.weights
-        self.p_scale = self.l_scale / np.diag(self.mass)
-        self.diag_scale = 2.0 + self.kappa[:, None] * (np.diag(self.stiff) / np.diag(self.mass)) * self.step**2
-        self.mu2 = 2.0 * (smoothing * self.step**2) ** 2
+        self.p_scale, self.l_scale, self.diag_scale = smoothed_scales(
+            self.mass, self.stiff, self.weights, self.kappa, self.step
+        )
         self.p = np.zeros((len(bore), len(self.cos), terms))
         self.started = np.zeros(len(bore), dtype=bool)
 
@@ -150,14 +148,15 @@ class _Films:
         converged = np.zeros(len(rows), dtype=bool)
         todo = np.arange(len(rows))
         for _ in range(_SMOOTH_STEPS):
-            lam = (_apply(diag[todo], upper[todo], p[todo]) - rhs[todo]) / self.l_scale
-            kp = diag_scale[todo] * p[todo] / self.p_scale
-            root = np.sqrt(kp**2 + lam**2 + self.mu2)
-            residual = kp + lam - root
-            wa = np.maximum((1.0 - lam / root) / self.l_scale, _WEIGHT_FLOOR)
-            wi = diag_scale[todo] * (1.0 - kp / root) / self.p_scale
-            # converged to rounding: the residual is a difference of terms of the size of κP, λ and the root
-            done = np.all(np.abs(residual) <= 1e-12 * (np.abs(kp) + np.abs(lam) + root), axis=(1, 2))
+            residual, d_kp, d_lam, converged_at = fischer_burmeister(
+                diag_scale[todo] * p[todo] / self.p_scale,
+                (_apply(diag[todo], upper[todo], p[todo]) - rhs[todo]) / self.l_scale,
+                self.smoothing,
+                self.step,
+            )
+            wa = np.maximum(d_lam / self.l_scale, _WEIGHT_FLOOR)
+            wi = diag_scale[todo] * d_kp / self.p_scale
+            done = np.all(converged_at, axis=(1, 2))
             w_a[todo[done]], w_i[todo[done]], converged[todo[done]] = wa[done], wi[done], True
             todo, residual, wa, wi = todo[~done], residual[~done], wa[~done], wi[~done]
             if not todo.size:
