@@ -1,8 +1,23 @@
-"""The two-dimensional solver's answer for a bearing given by its groups: what the cheap films are tested against."""
+"""What the cheap films' tests share: the two-dimensional solver's answer for a bearing given by its groups
+(what the films are tested against), a bore by its groups, and the goal's measure of a matrix's error."""
 
 from __future__ import annotations
 
 import numpy as np
+
+from hydrobearing.dynamics import galerkin_film
+from hydrobearing.surrogates.short_bearing import bore_deviation
+
+
+def bore(m: float = 0.0, wear: float = 0.0, angle: float = 0.0, n: int = 1) -> np.ndarray:
+    """n copies of the bore (F/R 1e-3, preload m, wear d0/F, wear angle deg) at the films' sample angles."""
+    one = np.ones(n)
+    return bore_deviation(1e-3 * one, m * one, wear * one, angle * one, galerkin_film.bore_angles())
+
+
+def worst(a: np.ndarray, b: np.ndarray) -> float:
+    """Largest term difference over the largest |entry| of b."""
+    return float(np.abs(np.asarray(a) - np.asarray(b)).max() / np.abs(b).max())
 
 
 def solver(ld, s, m, wear, angle, cavitation="reynolds"):

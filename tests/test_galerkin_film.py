@@ -14,15 +14,10 @@ import math
 import numpy as np
 import pytest
 
-from film_solver import solver
+from film_solver import bore, solver
 from hydrobearing.dynamics import analytic, galerkin_film
 from hydrobearing.errors import InvalidParameterError
 from hydrobearing.surrogates.short_bearing import bore_deviation
-
-
-def bore(m: float = 0.0, wear: float = 0.0, angle: float = 0.0, n: int = 1) -> np.ndarray:
-    one = np.ones(n)
-    return bore_deviation(1e-3 * one, m * one, wear * one, angle * one, galerkin_film.bore_angles())
 
 
 def sommerfeld_of(eps: float, ld: float) -> float:

@@ -17,20 +17,9 @@ import math
 import numpy as np
 import pytest
 
-from film_solver import solver
+from film_solver import bore, solver, worst
 from hydrobearing.dynamics import analytic, galerkin_film, galerkin_terms
 from hydrobearing.errors import InvalidParameterError
-from hydrobearing.surrogates.short_bearing import bore_deviation
-
-
-def bore(m: float = 0.0, wear: float = 0.0, angle: float = 0.0) -> np.ndarray:
-    one = np.ones(1)
-    return bore_deviation(1e-3 * one, m * one, wear * one, angle * one, galerkin_film.bore_angles())
-
-
-def worst(a: np.ndarray, b: np.ndarray) -> float:
-    """Largest term difference over the largest |entry| of b."""
-    return float(np.abs(np.asarray(a) - np.asarray(b)).max() / np.abs(b).max())
 
 
 @pytest.mark.parametrize(

@@ -13,6 +13,7 @@ import math
 import numpy as np
 import pytest
 
+from film_solver import worst
 from hydrobearing.dynamics import galerkin_film, galerkin_terms, galerkin_terms_batched
 from hydrobearing.errors import InvalidParameterError
 from hydrobearing.surrogates.short_bearing import bore_deviation
@@ -24,10 +25,6 @@ CASES = np.array([(1.0, 0.3, 0.0, 0.0, 0.0), (0.5, 0.3, 0.5, 0.3, 20.0), (0.74, 
 def bores() -> np.ndarray:
     one = np.ones(len(CASES))
     return bore_deviation(1e-3 * one, CASES[:, 2], CASES[:, 3], CASES[:, 4], galerkin_film.bore_angles())
-
-
-def worst(a: np.ndarray, b: np.ndarray) -> float:
-    return float(np.abs(np.asarray(a) - np.asarray(b)).max() / np.abs(b).max())
 
 
 @pytest.mark.parametrize("terms", [2, 4])
