@@ -33,13 +33,8 @@ import pandas as pd
 from hydrobearing import datasets
 from hydrobearing.dynamics import galerkin_film, galerkin_terms, galerkin_terms_batched
 from hydrobearing.surrogates import groups, metrics
+from hydrobearing.surrogates.galerkin import bores
 from hydrobearing.surrogates.general import base_of, query_from_rows
-from hydrobearing.surrogates.short_bearing import bore_deviation
-
-
-def bores(X: np.ndarray) -> np.ndarray:
-    """The bores' deviation at the films' sample angles, from the groups' features."""
-    return bore_deviation(np.exp(X[:, 2]), X[:, 3], X[:, 4], X[:, 5], galerkin_film.bore_angles())
 
 
 def answer_frame(eps, phi, k_bar, c_bar, h_bar, query: pd.DataFrame) -> pd.DataFrame:

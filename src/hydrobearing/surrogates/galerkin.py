@@ -59,11 +59,17 @@ def answer(X: np.ndarray, cavitation: str = "reynolds") -> tuple[np.ndarray, np.
     return out, converged
 
 
+def bores(X: np.ndarray) -> np.ndarray:
+    """Each row's bore deviation (R_o(θ) − R_o) / F at the films' sample angles, shape (n,
+    :data:`~hydrobearing.dynamics.galerkin_film.BORE_SAMPLES`), from the groups' features X
+    (:data:`~.groups.FEATURES`)."""
+    return bore_deviation(np.exp(X[:, 2]), X[:, 3], X[:, 4], X[:, 5], galerkin_film.bore_angles())
+
+
 def _solve(x: np.ndarray, cavitation: str) -> tuple[np.ndarray, np.ndarray]:
     """The film's answer of rows of features (NaN where not converged) and the converged flags; raises where
     the film of some row fails outright."""
-    bore = bore_deviation(np.exp(x[:, 2]), x[:, 3], x[:, 4], x[:, 5], galerkin_film.bore_angles())
-    eq = galerkin_film.equilibrium(bore, x[:, 1], np.exp(x[:, 0]), cavitation=cavitation)
+    eq = galerkin_film.equilibrium(bores(x), x[:, 1], np.exp(x[:, 0]), cavitation=cavitation)
     rows = np.column_stack(
         [
             eq.eccentricity_ratio,
