@@ -3,7 +3,7 @@
 Why it exists: networks correcting the smoothed four-term film of :mod:`.galerkin_terms` (180 nodes) instead of
 the one-term film meet the whole accuracy goal on the general surrogate's hidden points, but one bearing at a
 time that film costs about 30 ms of CPU, more than the solver (docs/surrogates-general.md, "A better film as
-the base?"). This module solves many bearings at once; it is not yet used by the surrogate (9–14 ms a
+the base?"). This module solves many bearings at once; it is not yet used by the surrogate (7–10 ms a
 bearing measured, against the one-term film's 1.6 ms).
 
 Model and equations: those of :mod:`.galerkin_terms` with its smoothed complementarity, on every
