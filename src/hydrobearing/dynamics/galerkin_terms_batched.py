@@ -1,16 +1,17 @@
-"""The smoothed n-term axial Galerkin film, batched over bearings: the candidate base of the general surrogate.
+"""The smoothed n-term axial Galerkin film, batched over bearings: the shipped general surrogate's base.
 
 Why it exists: networks correcting the smoothed four-term film of :mod:`.galerkin_terms` (180 nodes) instead of
 the one-term film meet the whole accuracy goal on the general surrogate's hidden points, but one bearing at a
 time that film costs about 30 ms of CPU, more than the solver (docs/surrogates-general.md, "A better film as
-the base?"). This module solves many bearings at once; it is not yet used by the surrogate (7–10 ms a
-bearing measured, against the one-term film's 1.6 ms).
+the base?"). This module solves many bearings at once, 6.6–7.0 ms a bearing (1,024 rows), against the
+one-term film's 1.6 ms; :mod:`hydrobearing.surrogates.galerkin` uses it with ``terms`` > 1.
 
 Model and equations: those of :mod:`.galerkin_terms` with its smoothed complementarity, on every
 ``stride``-th node of the finest grid, the answer of its :func:`~.galerkin_terms.equilibrium` with the same
 ``smoothing`` and ``stride`` (tested to 1e-9). The equilibrium starts at the one-term film's
 (:func:`.galerkin_film.equilibrium`), the pressure at the one-term film's on this grid; Newton on (X, Y) with
-the film's own implicit derivatives, which also give K̄ = K F / W and C̄ = C F ω / W.
+the film's own implicit derivatives, which also give K̄ = K F / W and C̄ = C F ω / W, and carry P along each
+step to start the next film's iteration (16 four-term solves a bearing against 18 without).
 
 Numerics: every linear system is J Δ = r with J = diag(w_A) A + diag(w_I), A the symmetric positive definite
 block-tridiagonal periodic operator (n unknowns a node) and w_A > 0: scaled by its rows it is
@@ -110,6 +111,7 @@ class _Films:
             self.mass, self.stiff, self.weights, self.kappa, self.step
         )
         self.p = np.zeros((len(bore), len(self.cos), terms))
+        self.tangent = np.zeros((len(bore), len(self.cos), terms, 2))  # ∂P/∂(X, Y) at the last solution
         self.started = np.zeros(len(bore), dtype=bool)
 
     def film(self, x: np.ndarray, y: np.ndarray, rows: np.ndarray) -> np.ndarray:
@@ -173,6 +175,7 @@ class _Films:
             columns.append(np.broadcast_to((12.0 * trig * self.step**2)[None, :, None] * self.weights, p.shape))
         extra = np.minimum(w_i / np.maximum(w_a, _WEIGHT_FLOOR), _EXTRA_CAP)
         dp = _periodic_block_solve(diag, upper, extra, np.stack(columns, axis=3))
+        self.tangent[rows] = dp[..., :2]
         axial, d_axial = p @ self.weights, np.einsum("nitk,t->nik", dp, self.weights)
         force = self.step * np.stack([axial @ self.cos, axial @ self.sin], axis=1)
         d_force = self.step * np.stack(
@@ -241,9 +244,10 @@ def equilibrium(
             break
         dq = -np.linalg.solve(d_force[:, :, :2], residual[..., None])[..., 0]
         dq *= np.minimum(1.0, _MAX_STEP / np.maximum(np.linalg.norm(dq, axis=1), 1e-300))[:, None]
-        x[todo], y[todo] = pull_back(
-            films.bore_nodes[todo], x[todo] + dq[:, 0], y[todo] + dq[:, 1], films.cos, films.sin
-        )
+        nx, ny = pull_back(films.bore_nodes[todo], x[todo] + dq[:, 0], y[todo] + dq[:, 1], films.cos, films.sin)
+        # P's tangent along the step starts the next film's Newton iteration closer.
+        films.p[todo] += np.einsum("nitk,nk->nit", films.tangent[todo], np.stack([nx - x[todo], ny - y[todo]], axis=1))
+        x[todo], y[todo] = nx, ny
     # f = −c Σ bₖ ∮ Pₖ (cos, sin) and W = c |target|: K̄ = −∂f/∂X / W = ∂(Σ…)/∂X / |target|.
     d = derivative / np.abs(target[:, 1])[:, None, None]
     return FilmEquilibrium(
