@@ -11,9 +11,14 @@ from pathlib import Path
 from typing import Any
 
 
-def train_tiny(tmp: Path, ensemble: Mapping[str, Any], log: Callable[[str], None] | None = None):
+def train_tiny(
+    tmp: Path,
+    ensemble: Mapping[str, Any],
+    log: Callable[[str], None] | None = None,
+    adaptive: Mapping[str, Any] | None = None,
+):
     """Generate the tiny dataset under ``tmp`` and train ``[ensemble]`` (``members`` and ``seed`` default to
-    2 and 0) on it; return the fitted model."""
+    2 and 0), with ``[adaptive]`` rounds if given, on it; return the fitted model."""
     from hydrobearing import datasets
     from hydrobearing.fileio.toml import read_toml
     from hydrobearing.surrogates.config import config_from_dict
@@ -32,6 +37,7 @@ def train_tiny(tmp: Path, ensemble: Mapping[str, Any], log: Callable[[str], None
             "split": {"validation": 0.25, "test": 0.25, "seed": 0},
             "ensemble": {"members": 2, "seed": 0, **ensemble},
             "nn": {"hidden_layers": [8], "max_epochs": 3, "patience": 2, "optimizer": "lbfgs", "device": "cpu"},
+            **({"adaptive": dict(adaptive)} if adaptive else {}),
         }
     )
     result = train_general(config, datasets.load(tmp / "data"), tmp / "models", log=log or (lambda message: None))

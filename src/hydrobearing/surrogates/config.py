@@ -32,6 +32,7 @@ Layout (every table optional except ``[data]``; see ``training/*.toml``)::
     short_bearing = true               # two stages: position first, then the short film's K, C as features
     position_members = 3               # networks of the first stage
     galerkin_film = true               # or: learn the correction to the Galerkin film's answer
+    galerkin_terms = 4                 # that film's axial terms (default 1; 2..8: Reynolds cavitation only)
 
     [adaptive]                         # ensemble only: rounds of samples where the members disagree most
     rounds = 2
@@ -41,6 +42,7 @@ Layout (every table optional except ``[data]``; see ``training/*.toml``)::
     workers = 1
     members = 2                        # the models that only pick samples (all but the last): members and
     max_epochs = 40                    # epoch cap (default: the ensemble's own)
+    galerkin_terms = 1                 # and base film's axial terms (default: the ensemble's own)
     criterion = "disagreement_or_error"   # or "disagreement" (default): also where the nearest solved row's
                                           # error is large
     stop_at_goal = true                # no more rounds once a round's model meets the accuracy goal on the
@@ -154,6 +156,9 @@ class AdaptiveConfig:
     # (default: the ensemble's own). Their spread needs only to find where the members disagree.
     members: int | None = None
     max_epochs: int | None = None
+    # ... and the axial terms of their Galerkin base film (default: the ensemble's galerkin_terms): the one-term
+    # film scores the candidates at a quarter of the four-term film's cost.
+    galerkin_terms: int | None = None
     # What scores a candidate (ADAPTIVE_CRITERIA): the members' disagreement there, or the larger of that
     # and the error the picking model makes at the nearest row already solved (train or validation).
     criterion: str = "disagreement"
@@ -169,6 +174,8 @@ class AdaptiveConfig:
             check_int("adaptive.members", self.members, 2)
         if self.max_epochs is not None:
             check_int("adaptive.max_epochs", self.max_epochs, 1)
+        if self.galerkin_terms is not None:
+            check_int("adaptive.galerkin_terms", self.galerkin_terms, 1, 8)
         check_int("adaptive.samples_per_round", self.samples_per_round, 1)
         check_int("adaptive.candidates", self.candidates, 1)
         check_int("adaptive.seed", self.seed, 0)
@@ -189,6 +196,7 @@ _ENSEMBLE_KEYS = {
     "short_bearing",
     "position_members",
     "galerkin_film",
+    "galerkin_terms",
 }
 #: Surrogate kinds a training config can list: the array surrogates, and the general ensemble.
 CONFIG_KINDS = (*KINDS, "ensemble")
@@ -243,6 +251,12 @@ class TrainingConfig:
             check_int("ensemble.position_members", self.ensemble["position_members"], 2)
         if "galerkin_film" in self.ensemble:
             check_bool("ensemble.galerkin_film", self.ensemble["galerkin_film"])
+        if "galerkin_terms" in self.ensemble:
+            check_int("ensemble.galerkin_terms", self.ensemble["galerkin_terms"], 1, 8)
+            if not self.ensemble.get("galerkin_film"):
+                raise InvalidParameterError("ensemble.galerkin_terms needs ensemble.galerkin_film = true")
+        if self.adaptive.galerkin_terms is not None and not self.ensemble.get("galerkin_film"):
+            raise InvalidParameterError("adaptive.galerkin_terms needs ensemble.galerkin_film = true")
         if self.ensemble.get("galerkin_film") and self.ensemble.get("short_bearing"):
             raise InvalidParameterError(
                 "ensemble.short_bearing and ensemble.galerkin_film are two forms of the model: set one"

@@ -12,8 +12,9 @@ and the answer's networks also see the short-bearing film of the real bore at th
 (:mod:`.short_bearing`), which carries where the bore's shape turns K and C.
 
 With ``galerkin_film=True`` (the shipped model) the answer is the Galerkin film's (:mod:`.galerkin`: the
-film's own equilibrium and K, C, about 1.6 ms a row) plus the networks' correction: they learn the solver's
-targets minus the film's, from the groups and the film's answer.
+film's own equilibrium and K, C; one axial term about 1.6 ms a row, ``galerkin_terms=4`` as shipped about
+7 ms) plus the networks' correction: they learn the solver's targets minus the film's, from the groups and
+the film's answer.
 
 On disk: ``surrogate.json`` (format ``hydrobearing.general-surrogate/1``: domain, defaults, band scales and offsets,
 training record, the film's settings), ``ensemble/`` (the members' JSON and torch weights, loaded
@@ -148,6 +149,8 @@ class GeneralSurrogate:
         Networks of the first stage (≥ 2).
     galerkin_film : bool
         Learn the correction to the :mod:`.galerkin` film's answer (not with ``short_bearing``).
+    galerkin_terms : int
+        That film's axial terms: 1 (the one-term film), or 2..8 (the smoothed n-term film, Reynolds cavitation).
     """
 
     def __init__(
@@ -160,6 +163,7 @@ class GeneralSurrogate:
         short_bearing: bool = False,
         position_members: int = 3,
         galerkin_film: bool = False,
+        galerkin_terms: int = 1,
     ) -> None:
         self.members = members
         self.params = params
@@ -169,6 +173,7 @@ class GeneralSurrogate:
         self.short_bearing = short_bearing
         self.position_members = position_members
         self.galerkin_film = galerkin_film
+        self.galerkin_terms = galerkin_terms
 
     # ------------------------------------------------------------------ contract
     @property
@@ -198,7 +203,7 @@ class GeneralSurrogate:
             position = self.position_.predict_members(X)
             return position, _with_short_bearing(X, position.mean(axis=0)), None
         if self.galerkin_:
-            base, _ = galerkin.answer(X, self.galerkin_cavitation_)
+            base, _ = galerkin.answer(X, self.galerkin_cavitation_, self.galerkin_terms_)
             return None, np.column_stack([X, base]), base
         return None, X, None
 
@@ -310,11 +315,14 @@ class GeneralSurrogate:
             raise InvalidParameterError("short_bearing and galerkin_film are two forms of the model: choose one")
         self.film_failed_ = 0
         self.galerkin_cavitation_ = galerkin.data_cavitation(base)
+        self.galerkin_terms_ = self.galerkin_terms
         if self.galerkin_ and self.galerkin_cavitation_ not in galerkin_film.CAVITATION:
             raise InvalidParameterError(
                 f"galerkin_film models {list(galerkin_film.CAVITATION)} cavitation; the rows were solved with "
                 f"{self.galerkin_cavitation_!r}"
             )
+        if self.galerkin_:
+            galerkin.settings(self.galerkin_cavitation_, self.galerkin_terms_)  # refuses terms it cannot take
         if self.short_bearing:
             # The first stage learns the position alone; its predictions, not the rows' true positions, place
             # the short film for training too, so that the networks learn from what a query will give them.
@@ -495,7 +503,9 @@ class GeneralSurrogate:
                 "n_theta": short_bearing.N_THETA,
             },
             # The Galerkin film's settings, likewise.
-            "galerkin_film": _galerkin_settings(self.galerkin_cavitation_) if self.galerkin_ else None,
+            "galerkin_film": galerkin.settings(self.galerkin_cavitation_, self.galerkin_terms_)
+            if self.galerkin_
+            else None,
             "film_failed": int(self.film_failed_),
             "hydrobearing_version": __version__,
         }
@@ -526,7 +536,8 @@ class GeneralSurrogate:
                 raise ArtifactError(f"{directory / META} was written with other short-bearing settings")
             gf = meta.get("galerkin_film")
             cavitation = None if gf is None else dict(gf).get("cavitation")
-            if gf is not None and dict(gf) != _galerkin_settings(cavitation):
+            terms = 1 if gf is None else dict(gf).get("terms", 1)  # one-term artifacts do not record it
+            if gf is not None and dict(gf) != galerkin.settings(cavitation, terms):
                 raise ArtifactError(f"{directory / META} was written with other Galerkin film settings")
             if gf is not None and two_stage:
                 raise ArtifactError(f"{directory / META} names both the short film and the Galerkin film")
@@ -545,6 +556,7 @@ class GeneralSurrogate:
                 int(hyper["seed"]),
                 short_bearing=two_stage,
                 galerkin_film=gf is not None,
+                galerkin_terms=terms,
             )
             domain = model._check_domain(meta["domain"])
             defaults = {n: float(meta["defaults"][n]) for n in groups.QUERY_COLUMNS}
@@ -566,6 +578,7 @@ class GeneralSurrogate:
         model.position_ = None
         model.galerkin_ = gf is not None
         model.galerkin_cavitation_ = cavitation
+        model.galerkin_terms_ = terms
         if two_stage:
             position = EnsembleRegressor.load(directory / "position")
             if (position.n_features_in_, position.n_outputs_) != (len(groups.FEATURES), 2):
@@ -600,12 +613,6 @@ def band_size(mean: np.ndarray) -> np.ndarray:
     h = groups.OUTPUTS.index("min_film")
     size[:, h] = np.abs(mean[:, h])
     return size
-
-
-def _galerkin_settings(cavitation: str | None) -> dict[str, Any]:
-    """The film's settings an artifact is read back with (the smoothing is Reynolds cavitation's only)."""
-    smoothing = galerkin_film.SMOOTHING if cavitation == "reynolds" else None
-    return {"n_theta": galerkin_film.N_THETA, "smoothing": smoothing, "cavitation": cavitation}
 
 
 def _with_short_bearing(X: np.ndarray, position: np.ndarray) -> np.ndarray:

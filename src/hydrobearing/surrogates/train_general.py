@@ -10,9 +10,10 @@
    "disagreement_or_error"``, by the larger of that and the error at the nearest solved row (train or
    validation: where the members agree on a wrong answer), the next samples drawn
    with probability proportional to that score are solved, added to the train rows, and the ensemble refitted
-   (the models that only pick samples, all but the last, may be cheaper: ``[adaptive] members`` and
-   ``max_epochs``); with ``stop_at_goal = true`` the rounds end as soon as a round's model meets the accuracy
-   goal (:data:`~.metrics.GOAL`) on the validation rows, and the final model is fitted on the rows so far;
+   (the models that only pick samples, all but the last, may be cheaper: ``[adaptive] members``,
+   ``max_epochs`` and ``galerkin_terms``); with ``stop_at_goal = true`` the rounds end as soon as a round's
+   model meets the accuracy goal (:data:`~.metrics.GOAL`) on the validation rows, and the final model is
+   fitted on the rows so far;
 4. the test rows are scored per output (R², NRMSE) and per point (:func:`~.metrics.point_errors`), with the
    coverage of the 95 % band; figures and the model directory go to ``output_dir``;
 5. the training's CPU seconds are counted per process — the members' fits where they ran (worker processes),
@@ -179,17 +180,21 @@ def train_general(
 
     adaptive = config.adaptive
 
-    def form(selection: bool) -> tuple[int, dict[str, Any]]:
-        """Members and network of the final model, or of one that only picks the next round's samples."""
+    def form(selection: bool) -> tuple[int, dict[str, Any], int]:
+        """Members, network and base film's axial terms of the final model, or of one that only picks the next
+        round's samples."""
         members, network = int(ens.get("members", 5)), dict(config.ensemble_network)
+        terms = int(ens.get("galerkin_terms", 1))
         if selection:
             members = adaptive.members or members
             if adaptive.max_epochs is not None:
                 network["max_epochs"] = adaptive.max_epochs
-        return members, network
+            if adaptive.galerkin_terms is not None:
+                terms = adaptive.galerkin_terms
+        return members, network, terms
 
     def make(selection: bool) -> GeneralSurrogate:
-        members, network = form(selection)
+        members, network, terms = form(selection)
         return GeneralSurrogate(
             members,
             network,
@@ -199,6 +204,7 @@ def train_general(
             short_bearing=bool(ens.get("short_bearing", False)),
             position_members=int(ens.get("position_members", 3)),
             galerkin_film=bool(ens.get("galerkin_film", False)),
+            galerkin_terms=terms,
         )
 
     def fit(model: GeneralSurrogate, train_rows: pd.DataFrame) -> tuple[GeneralSurrogate, float]:
