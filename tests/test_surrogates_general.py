@@ -253,8 +253,8 @@ def test_error_bars_cover_fresh_solver_runs(model):
 
 def test_hidden_points_meet_the_goal_and_the_band(model):
     """40 fresh points on a finer grid than the training data (160 x 40): the per-point goal and 90 % coverage.
-    The shipped model meets both here (it failed this with its predecessors); on the 150 points of
-    benchmarks/surrogate_hidden.py one exceeds the 3 % maximum (3.74 %, docs/surrogates-general.md)."""
+    The shipped model meets both here (it failed this with its predecessors), as on the 150 points of
+    benchmarks/surrogate_hidden.py (max 2.63 %, docs/surrogates-general.md)."""
     summary, share = score(model, hidden_points(40, seed=202), 160, 40)
     assert share >= GOAL_COVERAGE
     assert summary["meets_goal"], metrics.format_goal(summary)
@@ -424,8 +424,10 @@ def test_the_packaged_model_is_what_the_training_config_trains_within_its_budget
     root = Path(__file__).resolve().parents[1]
     config = load_config(root / "training" / "general.toml")
     samples = read_toml(root / "datasets" / "general.toml", "dataset spec")["design"]["samples"]
-    record = json.loads((root / "src/hydrobearing/surrogates/pretrained/general/surrogate.json").read_text())["record"]
+    meta = json.loads((root / "src/hydrobearing/surrogates/pretrained/general/surrogate.json").read_text())
+    record = meta["record"]
     sizes, rounds = record["sizes"], config.adaptive
+    assert meta["galerkin_film"].get("terms", 1) == config.ensemble.get("galerkin_terms", 1)
     assert sizes["rows"] == samples and sizes["failed"] == 0
     assert sizes["train_final"] == sizes["train"] + rounds.rounds * rounds.samples_per_round
     assert samples + rounds.rounds * rounds.samples_per_round <= 30_000
