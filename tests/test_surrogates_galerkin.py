@@ -97,20 +97,23 @@ def test_the_networks_learn_the_correction_to_the_film(corrected):
     """The answer is the film's plus the networks' output: with the networks' output forced to zero the
     answer is the film's own."""
     q = corrected.complete_query({"load": np.array([800.0]), "preload": np.array([0.3])})
-    x = groups.features(q)
-    film, _ = galerkin.answer(x)
+    film, _ = galerkin.answer(groups.features(q))
+    np.testing.assert_allclose(answer_without_networks(corrected, q), groups.outputs(film[None], q)[0])
+
+
+def answer_without_networks(model, query) -> np.ndarray:
+    """The model's mean answer for a complete query with its networks' output forced to zero."""
 
     class Zero:
         def predict_members(self, inputs):
             return np.zeros((2, len(inputs), len(groups.TARGETS)))
 
-    real = corrected.ensemble_
+    real = model.ensemble_
     try:
-        corrected.ensemble_ = Zero()
-        mean, _ = corrected.mean_and_spread(q)
+        model.ensemble_ = Zero()
+        return model.mean_and_spread(query)[0]
     finally:
-        corrected.ensemble_ = real
-    np.testing.assert_allclose(mean, groups.outputs(film[None], q)[0])
+        model.ensemble_ = real
 
 
 def test_a_row_whose_film_fails_is_flagged_with_nan_outputs(corrected, monkeypatch):
@@ -172,18 +175,7 @@ def test_four_term_model_is_trained_on_its_film_and_picks_with_the_one_term_film
     assert (12, 1) in asked and {t for _, t in asked} == {1, 4}
     q = model.complete_query({"load": np.array([800.0, 1500.0]), "preload": np.array([0.3, 0.5])})
     film, _ = galerkin.answer(groups.features(q), "reynolds", 4)
-
-    class Zero:
-        def predict_members(self, inputs):
-            return np.zeros((2, len(inputs), len(groups.TARGETS)))
-
-    real = model.ensemble_
-    try:
-        model.ensemble_ = Zero()
-        mean, _ = model.mean_and_spread(q)
-    finally:
-        model.ensemble_ = real
-    np.testing.assert_allclose(mean, groups.outputs(film[None], q)[0])
+    np.testing.assert_allclose(answer_without_networks(model, q), groups.outputs(film[None], q)[0])
 
 
 def test_four_term_model_round_trips_and_records_its_film(tmp_path, four_terms, monkeypatch):
