@@ -6,10 +6,11 @@ solver chosen per target on the validation rows, then scores it on the hidden po
 network (benchmarks/surrogate_hidden.py) and prints the first-order and total Sobol indices of each target
 from the coefficients (inputs uniform over the training box in the features). With ``--galerkin`` it learns
 the correction to the Galerkin film's answer instead (surrogates/galerkin.py, the shipped network's form): the
-answer is the film's plus the polynomial's, and the Sobol indices printed are the correction's.
+answer is the film's plus the polynomial's, and the Sobol indices printed are the correction's; ``--terms 4``
+takes the four-term film (the shipped network's base) instead of the one-term film.
 
     python benchmarks/surrogate_pce_groups.py [--dataset data/general] [--hidden data/general-hidden]
-        [--orders 2,3,4,5,6] [--solvers lstsq,lasso_lars] [--galerkin]
+        [--orders 2,3,4,5,6] [--solvers lstsq,lasso_lars] [--galerkin [--terms 4]]
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ def main() -> None:
     parser.add_argument("--orders", default="2,3,4,5,6")
     parser.add_argument("--solvers", default="lstsq,lasso_lars", help="comma-separated (surrogates/pce.py)")
     parser.add_argument("--galerkin", action="store_true", help="learn the correction to the Galerkin film")
+    parser.add_argument("--terms", type=int, default=1, help="the Galerkin film's axial terms (with --galerkin)")
     args = parser.parse_args()
     rows, _ = usable(datasets.load(args.dataset))
     base = base_of(rows)
@@ -45,7 +47,7 @@ def main() -> None:
     cavitation = galerkin.data_cavitation(base)
 
     def film(features):  # the base answer the polynomial corrects (zero without --galerkin)
-        return galerkin.answer(features, cavitation)[0] if args.galerkin else 0.0
+        return galerkin.answer(features, cavitation, args.terms)[0] if args.galerkin else 0.0
 
     y, yv = y - film(X), yv - film(Xv)
     start = time.perf_counter()
