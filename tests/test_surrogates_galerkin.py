@@ -63,6 +63,15 @@ def test_film_settings_refuse_what_the_films_cannot_take():
             galerkin.settings("reynolds", bad)
 
 
+def test_terms_without_the_film_are_refused():
+    import pandas as pd
+
+    from hydrobearing.surrogates.general import GeneralSurrogate
+
+    with pytest.raises(InvalidParameterError, match="galerkin_terms needs galerkin_film=True"):
+        GeneralSurrogate(2, galerkin_terms=4).fit(pd.DataFrame(), pd.DataFrame(), {})
+
+
 def test_a_failed_film_gives_nan_rows_not_numbers(monkeypatch):
     def fail(*args, **kwargs):
         raise ArithmeticError("the film's cavitation boundary did not settle")

@@ -283,6 +283,8 @@ class GeneralSurrogate:
         progress : callable, optional
             Called as ``progress(k, members, member)`` after each member's fit.
         """
+        if not self.galerkin_film and self.galerkin_terms != 1:
+            raise InvalidParameterError("galerkin_terms needs galerkin_film=True (the film those terms are of)")
         base = base_of(frame) if base is None else dict(base)
         frame = frame[frame["status"] == "ok"] if "status" in frame else frame
         validation = validation[validation["status"] == "ok"] if "status" in validation else validation
