@@ -155,9 +155,10 @@ class _Film:
         for _ in range(_ACTIVE_SET_STEPS):
             p = np.zeros_like(rhs)
             index = np.flatnonzero(free)
-            lu = splu(operator[index][:, index].tocsc()) if index.size else None
-            self.solves += 1
-            if index.size:
+            lu = None
+            if index.size:  # a fully cavitated film has nothing to factorize
+                lu = splu(operator[index][:, index].tocsc())
+                self.solves += 1
                 p[index] = lu.solve(rhs[index])
             new = np.where(free, p > 0.0, operator @ p - rhs < 0.0)
             if np.array_equal(new, free):
