@@ -37,8 +37,9 @@ FEATURES = (
     *(f"gf_c_shape_{ij}" for ij in MATRIX_INDEX),
     "gf_min_film",
 )
-# Rows per batched film solve: about 0.15 MB of work arrays a row, 150 MB a chunk; 1,024 rows took 15 % less
-# CPU a row than 512 (4,096 training rows, 24 December).
+# Rows per batched film solve: about 0.15 MB of work arrays a row with one term, 0.42 MB with four (peak RSS of
+# a 1,024-row chunk 170 and 430 MB above the start, 25 December); 1,024 rows took 15 % less CPU a row than 512
+# (4,096 training rows, 24 December).
 _CHUNK = 1024
 # The n-term base film's grid: every second node of 360 (on all 360 its networks were no better, hidden max 2.19
 # against 1.91 %, and each banded solve costs twice as much: docs/surrogates-general.md).
