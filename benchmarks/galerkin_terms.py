@@ -100,8 +100,8 @@ def main() -> None:
         )
         rows.append(_row(name, hidden, answers, cost, worst))
     with ProcessPoolExecutor(args.workers) as pool:
-        films = [(c, int(t)) for c in args.cavitation.split(",") for t in args.terms.split(",")]
-        for cavitation, terms in films:
+        variants = [(c, int(t)) for c in args.cavitation.split(",") for t in args.terms.split(",")]
+        for cavitation, terms in variants:
             # The smoothing's width is in units of Δθ²: divided by stride² it stays the same in radians.
             smoothing = {"sharp": None, "smoothed": galerkin_film.SMOOTHING / args.stride**2}[cavitation]
             work = [(bore[i], ld[i], s[i], terms, start[i], smoothing, args.stride) for i in range(len(X))]
